@@ -1,7 +1,8 @@
 //! shipland's built-in components.
 //!
 //! [`generic`] holds the blocks any graph can use: sources (`constant`, `step`,
-//! `sine`, `gaussian_noise`), signal blocks (`gain`, `sum`), dynamics
+//! `sine`, `gaussian_noise`), signal blocks (`gain`, `sum`, `unit_convert`, `split_vec3`,
+//! `join_vec3`), dynamics
 //! (`first_order_lag`, `integrator`) and the `probe` sink.
 //!
 //! Use: [`register_all`] adds every kind to a registry (the CLI does this once,
@@ -44,7 +45,7 @@ mod tests {
     use super::*;
     use shipland_framework::harness::Harness;
 
-    const KINDS: [&str; 11] = [
+    const KINDS: [&str; 12] = [
         "constant",
         "first_order_lag",
         "gain",
@@ -56,6 +57,7 @@ mod tests {
         "split_vec3",
         "step",
         "sum",
+        "unit_convert",
     ];
 
     #[test]

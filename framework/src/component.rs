@@ -445,11 +445,12 @@ impl Builder {
             self.problems
                 .push(format!("input {name}: default value {d} is not of type {ty}"));
         }
+        let unit = self.unit_of(&format!("input {name}"), unit);
         self.decl.inputs.push(InputSpec {
             port: PortSpec {
                 name: name.to_string(),
                 ty,
-                unit: Unit::new(unit),
+                unit,
                 description: description.to_string(),
             },
             default,
@@ -488,16 +489,25 @@ impl Builder {
         if self.decl.output_index(name).is_some() {
             self.problems.push(format!("output {name} is declared twice"));
         }
+        let unit = self.unit_of(&format!("output {name}"), unit);
         self.decl.outputs.push(PortSpec {
             name: name.to_string(),
             ty,
-            unit: Unit::new(unit),
+            unit,
             description: description.to_string(),
         });
         OutputPort {
             index: (self.decl.outputs.len() - 1) as u32,
             _t: PhantomData,
         }
+    }
+
+    /// Parses a port's unit; an unknown one is a problem reported with the component.
+    fn unit_of(&mut self, what: &str, text: &str) -> Unit {
+        Unit::parse(text).unwrap_or_else(|e| {
+            self.problems.push(format!("{what}: {e}"));
+            Unit::new(text)
+        })
     }
 
     /// Declares that `output` depends on `input` within one step (direct feedthrough).

@@ -26,6 +26,7 @@ pub mod rng;
 pub mod run;
 pub mod state;
 pub mod time;
+pub mod unit;
 pub mod value;
 
 pub mod graph;

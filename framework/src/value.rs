@@ -1,9 +1,9 @@
 //! Value types, values and units of ports.
 //!
-//! Every port carries one [`ValueType`] and one [`Unit`], fixed when the graph is
-//! built. A connection is allowed only when both agree; a unit written `$name` is a
-//! variable local to its component, bound by the first connection that reaches it
-//! (generic blocks such as `gain` take the unit of what they are wired to).
+//! Every port carries one [`ValueType`] and one [`Unit`] (see [`crate::unit`]), fixed
+//! when the graph is built. A connection is allowed only when both agree; a unit
+//! written `$name` is a variable local to its component, bound by the first connection
+//! that reaches it (generic blocks such as `gain` take the unit of what they are wired to).
 //!
 //! A [`Value`] is what one port holds at one instant. Its variant always matches the
 //! port's type: the builder checks this, so the typed accessors in
@@ -12,6 +12,8 @@
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::sync::Arc;
+
+pub use crate::unit::Unit;
 
 /// One field of a message type.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -196,45 +198,6 @@ impl fmt::Display for Value {
     }
 }
 
-/// A physical unit, written as text: `m`, `m/s`, `rad`, `kg`, `N`, `1` (dimensionless).
-///
-/// Units are compared as text after trimming; an empty unit means `1`. A unit that
-/// starts with `$` is a variable local to one component (see the module doc).
-#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct Unit(String);
-
-impl Unit {
-    pub fn new(text: &str) -> Unit {
-        let t = text.trim();
-        Unit(if t.is_empty() { "1".to_string() } else { t.to_string() })
-    }
-
-    pub fn dimensionless() -> Unit {
-        Unit("1".to_string())
-    }
-
-    pub fn as_str(&self) -> &str {
-        &self.0
-    }
-
-    /// The variable name if this unit is a `$variable`.
-    pub fn variable(&self) -> Option<&str> {
-        self.0.strip_prefix('$')
-    }
-}
-
-impl From<&str> for Unit {
-    fn from(s: &str) -> Unit {
-        Unit::new(s)
-    }
-}
-
-impl fmt::Display for Unit {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -276,8 +239,8 @@ mod tests {
     }
 
     #[test]
-    fn units_compare_as_trimmed_text() {
-        assert_eq!(Unit::new(" m/s "), Unit::new("m/s"));
+    fn units_compare_by_meaning() {
+        assert_eq!(Unit::new(" m/s "), Unit::new("m.s-1"));
         assert_eq!(Unit::new(""), Unit::dimensionless());
         assert_eq!(Unit::new("$u").variable(), Some("u"));
     }

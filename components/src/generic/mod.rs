@@ -16,6 +16,7 @@ pub mod probe;
 pub mod sine;
 pub mod step;
 pub mod sum;
+pub mod unit_convert;
 pub mod vec3;
 
 pub use constant::{Constant, ConstantParams};
@@ -27,6 +28,7 @@ pub use probe::{Probe, ProbeParams};
 pub use sine::{Sine, SineParams};
 pub use step::{Step, StepParams};
 pub use sum::{Sum, SumParams};
+pub use unit_convert::{UnitConvert, UnitConvertParams};
 pub use vec3::{JoinVec3, SplitVec3};
 
 use shipland_framework::registry::Registry;
@@ -43,6 +45,7 @@ pub fn register(registry: &mut Registry) {
         .register::<Sine>()
         .register::<Step>()
         .register::<Sum>()
+        .register::<UnitConvert>()
         .register::<SplitVec3>()
         .register::<JoinVec3>();
 }

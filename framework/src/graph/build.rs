@@ -516,13 +516,15 @@ fn infer_units(
             let (fe, te) = (eff(&bound, s.block, from_u), eff(&bound, w.to_block, to_u));
             match (fe, te) {
                 (Some(a), Some(b)) => {
-                    if a != b && blocks[w.to_block].decl.inputs[w.to_input].port.ty != ValueType::Any {
+                    if blocks[w.to_block].decl.inputs[w.to_input].port.ty != ValueType::Any
+                        && let Some(why) = a.mismatch(&b)
+                    {
                         return Err(Error::UnitMismatch {
                             loc: c.loc.clone(),
                             connection: c.text.clone(),
                             from: a.to_string(),
                             to: b.to_string(),
-                            hint: "; convert with a `gain` block (its `unit_in` and `unit_out` parameters), or fix the unit of one side".into(),
+                            hint: format!("; {why}"),
                         });
                     }
                 }
