@@ -346,7 +346,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 None => {
                     for name in reg.names() {
                         if let Some(k) = reg.get(name) {
-                            println!("{name:<20} {}", k.summary());
+                            println!("{name:<20} {} ({})", k.summary(), k.origin());
                         }
                     }
                 }
@@ -358,8 +358,15 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                             shipland_framework::registry::did_you_mean(&reg.closest(&name))
                         ),
                     })?;
-                    println!("{name}: {}", k.summary());
-                    println!("parameters (defaults):\n{}", k.default_params());
+                    println!("{name}: {} ({})", k.summary(), k.origin());
+                    match k.schema() {
+                        Ok(schema) if schema.fields.is_empty() => println!("parameters: none"),
+                        Ok(schema) => print!("parameters (name, type [unit] = default, range):\n{}", schema.table()),
+                        Err(e) => println!(
+                            "parameters (defaults; the schema is broken: {e}):\n{}",
+                            k.default_params()
+                        ),
+                    }
                     match describe::describe_kind(&reg, &name) {
                         Ok(text) => print!("{text}"),
                         Err(e) => println!("(ports depend on parameters: {e})"),

@@ -81,6 +81,35 @@ mod tests {
         }
     }
 
+    /// Every generic kind: its schema reads, names each default, gives units that parse
+    /// and ranges that hold its own defaults.
+    #[test]
+    fn every_kind_has_a_schema_whose_defaults_are_in_range() {
+        let reg = registry();
+        for kind in KINDS {
+            let k = reg.get(kind).unwrap();
+            let schema = k.schema().unwrap_or_else(|e| panic!("{kind}: {e}"));
+            for f in &schema.fields {
+                if let Some(u) = &f.unit {
+                    shipland_framework::unit::Unit::parse(u).unwrap_or_else(|e| panic!("{kind}.{}: {e}", f.name));
+                }
+                assert!(f.default.is_some(), "{kind}.{} has no default", f.name);
+                assert!(!f.description.trim().is_empty(), "{kind}.{} has no description", f.name);
+            }
+            // The defaults build (so they pass the range checks).
+            let mut b = shipland_framework::component::Builder::new(
+                "x",
+                shipland_framework::time::fit_rate(100.0, 10_000_000).unwrap(),
+                0,
+                None,
+                std::path::Path::new("."),
+            );
+            if let Err(e) = k.build(&k.default_params(), &mut b) {
+                panic!("{kind}: its defaults are refused: {e:?}");
+            }
+        }
+    }
+
     #[test]
     fn every_kind_refuses_an_unknown_parameter() {
         let reg = registry();

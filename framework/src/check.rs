@@ -3,6 +3,17 @@
 //! what the parameter is for (so that the user knows what to change):
 //! `tau_s must be > 0 s (got -1); the lag's time constant`.
 
+/// A number as a message shows it: exactly, but in exponent form when plain digits
+/// would run long (`1e308`, not 309 digits; `1e-320`).
+pub fn short_number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// ` m` for a unit `m`; nothing for the dimensionless unit `1`.
 fn unit_suffix(unit: &str) -> String {
     match unit.trim() {
@@ -16,7 +27,10 @@ pub fn finite(name: &str, v: f64, role: &str) -> Result<f64, String> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("{name} must be a finite number (got {v}); {role}"))
+        Err(format!(
+            "{name} must be a finite number (got {}); {role}",
+            short_number(v)
+        ))
     }
 }
 
@@ -33,7 +47,11 @@ pub fn positive(name: &str, v: f64, unit: &str, role: &str) -> Result<f64, Strin
     if v > 0.0 {
         finite(name, v, role)
     } else {
-        Err(format!("{name} must be > 0{} (got {v}); {role}", unit_suffix(unit)))
+        Err(format!(
+            "{name} must be > 0{} (got {}); {role}",
+            unit_suffix(unit),
+            short_number(v)
+        ))
     }
 }
 
@@ -42,7 +60,11 @@ pub fn non_negative(name: &str, v: f64, unit: &str, role: &str) -> Result<f64, S
     if v >= 0.0 {
         finite(name, v, role)
     } else {
-        Err(format!("{name} must be ≥ 0{} (got {v}); {role}", unit_suffix(unit)))
+        Err(format!(
+            "{name} must be ≥ 0{} (got {}); {role}",
+            unit_suffix(unit),
+            short_number(v)
+        ))
     }
 }
 
@@ -52,7 +74,10 @@ pub fn within(name: &str, v: f64, lo: f64, hi: f64, unit: &str, role: &str) -> R
         Ok(v)
     } else {
         let u = unit_suffix(unit);
-        Err(format!("{name} must be within [{lo}, {hi}]{u} (got {v}); {role}"))
+        Err(format!(
+            "{name} must be within [{lo}, {hi}]{u} (got {}); {role}",
+            short_number(v)
+        ))
     }
 }
 

@@ -76,7 +76,7 @@ impl Harness {
         let params = layered(&factory.default_params(), params)?;
         let comp = factory.build(&params, &mut b).map_err(|e| match e {
             KindError::Params(e) => format!("parameters: {e}"),
-            KindError::Invalid(m) => m,
+            KindError::Param { message, .. } | KindError::Invalid(message) => message,
         })?;
         let (decl, problems) = b.finish();
         if !problems.is_empty() {

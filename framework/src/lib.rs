@@ -24,6 +24,7 @@ pub mod record;
 pub mod registry;
 pub mod rng;
 pub mod run;
+pub mod schema;
 pub mod state;
 pub mod time;
 pub mod unit;

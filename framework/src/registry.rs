@@ -9,15 +9,19 @@
 //! kinds with a `Default` impl may add `default` so that they also read bare text).
 
 use crate::component::{Builder, Component};
+use crate::schema::ParamSchema;
 use serde::{Serialize, de::DeserializeOwned};
 use std::collections::BTreeMap;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Why a kind could not build an instance.
 #[derive(Debug)]
 pub enum KindError {
     /// The parameter text did not deserialise; positions are in that text.
     Params(ron::error::SpannedError),
+    /// One parameter's value is refused (outside its range, say): the top-level
+    /// parameter, so that the message can point at its value in the file.
+    Param { parameter: String, message: String },
     /// The parameters deserialised but make no sense (the message says which and why).
     Invalid(String),
 }
@@ -31,8 +35,15 @@ pub trait KindFactory: Send + Sync {
     fn default_params(&self) -> String;
     /// The names of its parameters, for "did you mean" hints.
     fn param_names(&self) -> Vec<String>;
-    /// The rate used when the graph gives none, in hertz.
-    fn default_rate_hz(&self) -> Option<f64>;
+    /// Every parameter: type, unit, default, range, description.
+    fn schema(&self) -> Result<ParamSchema, String>;
+    /// The rate used when the graph gives none, in hertz, for these (merged)
+    /// parameters (an FMU's default step, say); `None` means the graph's base rate.
+    fn default_rate_hz(&self, params: &str) -> Option<f64>;
+    /// Where the kind comes from, for listings (`built in`, a plugin's library path…).
+    fn origin(&self) -> String {
+        "built in".into()
+    }
     fn build(&self, params: &str, b: &mut Builder) -> Result<Box<dyn Component>, KindError>;
 }
 
@@ -42,7 +53,13 @@ pub trait Kind: 'static {
     const SUMMARY: &'static str;
     /// Used when the graph gives no `rate_hz`; `None` means the graph's base rate.
     const DEFAULT_RATE_HZ: Option<f64> = None;
-    type Params: Serialize + DeserializeOwned;
+    /// Its parameters: a plain struct whose `JsonSchema` derive is its schema (doc
+    /// comments for descriptions, `#[schemars(extend("unit" = …, "range" = …))]`).
+    type Params: Serialize + DeserializeOwned + schemars::JsonSchema;
+    /// The default rate for these parameters; by default [`Kind::DEFAULT_RATE_HZ`].
+    fn default_rate_hz(_params: &Self::Params) -> Option<f64> {
+        Self::DEFAULT_RATE_HZ
+    }
     /// The complete default parameters as RON text: the first layer under every
     /// instance's parameters. Generic kinds write `defaults_of::<Params>()`; model
     /// kinds return their shipped parameter file under `models/`, so that their
@@ -57,7 +74,22 @@ pub fn defaults_of<P: Default + Serialize>() -> String {
         .unwrap_or_else(|e| format!("/* defaults not printable: {e} */"))
 }
 
-struct TypedKind<K>(std::marker::PhantomData<fn() -> K>);
+struct TypedKind<K> {
+    schema: OnceLock<Result<ParamSchema, String>>,
+    _k: std::marker::PhantomData<fn() -> K>,
+}
+
+impl<K: Kind> TypedKind<K> {
+    fn parse(params: &str) -> Result<K::Params, KindError> {
+        crate::graph::file::ron_options()
+            .from_str(params)
+            .map_err(KindError::Params)
+    }
+
+    fn cached_schema(&self) -> &Result<ParamSchema, String> {
+        self.schema.get_or_init(|| ParamSchema::of::<K::Params>(&K::defaults()))
+    }
+}
 
 impl<K: Kind> KindFactory for TypedKind<K> {
     fn name(&self) -> &str {
@@ -72,13 +104,26 @@ impl<K: Kind> KindFactory for TypedKind<K> {
     fn param_names(&self) -> Vec<String> {
         crate::graph::params::top_level_names(&self.default_params())
     }
-    fn default_rate_hz(&self) -> Option<f64> {
-        K::DEFAULT_RATE_HZ
+    fn schema(&self) -> Result<ParamSchema, String> {
+        self.cached_schema().clone()
+    }
+    fn default_rate_hz(&self, params: &str) -> Option<f64> {
+        match Self::parse(params) {
+            Ok(p) => K::default_rate_hz(&p),
+            // Bad parameters are reported by `build`, with their place.
+            Err(_) => K::DEFAULT_RATE_HZ,
+        }
     }
     fn build(&self, params: &str, b: &mut Builder) -> Result<Box<dyn Component>, KindError> {
-        let p: K::Params = crate::graph::file::ron_options()
-            .from_str(params)
-            .map_err(KindError::Params)?;
+        let p = Self::parse(params)?;
+        let schema = self
+            .cached_schema()
+            .as_ref()
+            .map_err(|e| KindError::Invalid(format!("the kind's parameter schema is broken: {e}")))?;
+        schema.check(&p).map_err(|r| KindError::Param {
+            parameter: r.parameter,
+            message: r.message,
+        })?;
         K::build(p, b).map_err(KindError::Invalid)
     }
 }
@@ -96,7 +141,10 @@ impl Registry {
 
     /// Registers a Rust kind; a later registration of the same name replaces it.
     pub fn register<K: Kind>(&mut self) -> &mut Self {
-        self.register_factory(Arc::new(TypedKind::<K>(std::marker::PhantomData)))
+        self.register_factory(Arc::new(TypedKind::<K> {
+            schema: OnceLock::new(),
+            _k: std::marker::PhantomData,
+        }))
     }
 
     pub fn register_factory(&mut self, f: Arc<dyn KindFactory>) -> &mut Self {

@@ -10,7 +10,7 @@
 # e.g. `sbatch --array=0-63 --cpus-per-task=4 ...`. The number of shards is the
 # size of the array. The environment is passed on to the job, so
 # `RUNS=1000 OUT_ROOT=/scratch/mc sbatch ...` changes the run count and where
-# the shards go (the merge then reads /scratch/mc/shard*).
+# the shards go (then merge /scratch/mc/shard* instead of mc/shard*).
 #SBATCH --job-name=autoland-mc
 #SBATCH --array=0-15
 #SBATCH --cpus-per-task=8

@@ -14,7 +14,7 @@ pub struct Vec3Source {
     value: Vec3,
 }
 
-#[derive(Serialize, Deserialize, Default)]
+#[derive(Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Vec3SourceParams {
     pub value: Vec3,

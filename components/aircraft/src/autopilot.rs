@@ -18,7 +18,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
 
 /// What the vertical command means.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, schemars::JsonSchema)]
 pub enum VerticalMode {
     /// `climb_rate_cmd` [m/s]: climb-rate and altitude tracking, second order (ω, ζ).
     ClimbRate,
@@ -29,7 +29,7 @@ pub enum VerticalMode {
 
 /// The autopilot's own model of its aircraft (a Piccolo is configured with the
 /// airframe's mass, wing area and drag polar, and the engine's thrust).
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AutopilotModel {
     pub mass_kg: f64,
@@ -41,7 +41,7 @@ pub struct AutopilotModel {
 }
 
 /// Parameters of [`Autopilot`]. Defaults: `models/vehicles/piccolo_autopilot.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AutopilotParams {
     pub vertical_mode: VerticalMode,

@@ -13,7 +13,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
 
 /// Parameters of [`Engine`]. Defaults: `models/vehicles/silver_fox_engine.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EngineParams {
     /// Thrust at full throttle and full shaft speed, N, > 0.

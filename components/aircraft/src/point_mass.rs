@@ -17,7 +17,7 @@ use shipland_framework::value::Value;
 
 /// Parameters of [`PointMassAircraft`]: the airframe and the initial conditions.
 /// Defaults: `models/vehicles/silver_fox.ron` (an ACR Silver Fox class UAV).
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointMassParams {
     /// Mass at t = 0 (airframe and fuel), kg, > 0.

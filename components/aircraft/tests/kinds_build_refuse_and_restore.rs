@@ -12,7 +12,8 @@ fn every_kind_is_registered_with_its_default_rate() {
     let names: Vec<&str> = reg.names().collect();
     assert_eq!(names, KINDS.map(|k| k.0));
     for (kind, rate) in KINDS {
-        assert_eq!(reg.get(kind).unwrap().default_rate_hz(), Some(rate), "{kind}");
+        let k = reg.get(kind).unwrap();
+        assert_eq!(k.default_rate_hz(&k.default_params()), Some(rate), "{kind}");
     }
 }
 

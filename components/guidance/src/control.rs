@@ -34,7 +34,7 @@ use shipland_framework::component::Vec3;
 pub const G: f64 = 9.80665;
 
 /// Design of the lateral loop (see the module doc).
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LateralDesign {
     /// Natural frequency ω of the closed loop's dominant pair, rad/s, > 0.
@@ -53,7 +53,7 @@ pub struct LateralDesign {
 }
 
 /// Design of the vertical loop.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VerticalDesign {
     /// Natural frequency ω of the closed loop, rad/s, > 0.
@@ -71,7 +71,7 @@ pub struct VerticalDesign {
 
 /// When to cut the engine, in segment 2 (the glideslope). Externally tagged in
 /// RON: `Distance(25.0)` or `TimeToGo(1.2)`.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, schemars::JsonSchema)]
 pub enum CutRule {
     /// Cut once the along-track distance to the net is at most this, m
     /// (the paper: 25 m).

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use shipland_framework::check;
 
 /// A constant-velocity tracker's tuning (per axis, every axis alike).
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TrackerParams {
     /// Standard deviation of one position measurement, m, > 0 (the filter takes it

@@ -20,7 +20,7 @@ use shipland_framework::math;
 use shipland_framework::registry::Kind;
 
 /// Parameters of [`GlideslopeEstimator`]; defaults in `models/guidance/glideslope.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GlideslopeParams {
     /// Glideslope angle γ*, deg, within (0, 45].

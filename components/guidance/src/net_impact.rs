@@ -25,7 +25,7 @@ use shipland_framework::math;
 use shipland_framework::registry::Kind;
 
 /// Parameters of [`NetImpact`]; defaults in `models/guidance/net_impact.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NetImpactParams {
     /// The net's width W, m, > 0: must be the ship's (`ship.net.width_m`).

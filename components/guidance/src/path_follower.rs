@@ -28,7 +28,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::value::ValueType;
 
 /// How segment 1 tracks a planned reference trajectory.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceTracking {
     /// Airspeed correction per metre the UAV lags the reference along its track,
@@ -39,7 +39,7 @@ pub struct ReferenceTracking {
 }
 
 /// Parameters of [`PathFollower`]; defaults in `models/guidance/path_follower.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PathFollowerParams {
     /// When to cut the engine: `Distance(25.0)` or `TimeToGo(1.2)` (or `Never`).

@@ -98,7 +98,7 @@ pub struct TurnTracker {
 }
 
 /// The tracker's wind: its prior and how fast it may wander.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindModel {
     /// Standard deviation of each wind component before any turn, m/s, > 0.

@@ -19,7 +19,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
 
 /// Parameters of [`Barometer`]; defaults in `models/sensors/barometer.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BarometerParams {
     /// σ of the bias drawn once per run, m, ≥ 0.

@@ -31,7 +31,7 @@ use shipland_framework::value::Value;
 use std::collections::VecDeque;
 
 /// Parameters of [`DgpsReceiver`]; defaults in `models/sensors/dgps.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DgpsReceiverParams {
     /// Measurements per second, Hz; the period must be a whole number of the

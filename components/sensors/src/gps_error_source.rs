@@ -19,7 +19,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
 
 /// Parameters of [`GpsErrorSource`]; defaults in `models/sensors/gps_common.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GpsErrorSourceParams {
     /// Standard deviation of each horizontal axis (x East, y North), m, ≥ 0.

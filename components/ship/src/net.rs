@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use shipland_framework::check;
 
 /// Where the net is and how big it is.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NetParams {
     /// Distance of the net's plane aft of the centre of gravity \[m\], finite.

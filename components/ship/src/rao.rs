@@ -70,7 +70,7 @@ use shipland_framework::math;
 pub const G: f64 = 9.80665;
 
 /// The hull data the RAOs need.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HullParams {
     /// Length L \[m\], > 0.

@@ -39,7 +39,7 @@ pub const SYNTHESIS_BAND: (f64, f64) = (0.6, 6.0);
 pub const MAX_COMPONENTS: u32 = 10_000;
 
 /// The sea state, as parameters.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SeaParams {
     /// Significant wave height Hs \[m\], ≥ 0; 0 is calm water.

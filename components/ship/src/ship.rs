@@ -24,7 +24,7 @@ use shipland_framework::state::{self, StateError};
 use shipland_framework::time::Time;
 
 /// Parameters of [`Ship`]; the defaults are `models/ships/frigate.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ShipParams {
     /// The centre of gravity at t = 0, (x East, y North) in {U} \[m\]; it rides at

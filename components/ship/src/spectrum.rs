@@ -41,7 +41,7 @@ pub const INTEGRATION_BAND: (f64, f64) = (0.1, 20.0);
 pub const INTEGRATION_PANELS: usize = 20_000;
 
 /// Which spectrum the sea follows.
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub enum SpectrumShape {
     /// ITTC-modified Pierson–Moskowitz: a fully developed sea.

@@ -3,18 +3,17 @@
 //! Calls: `output` writes `value` at every step; there is no state to advance.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::Kind;
 use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Constant`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConstantParams {
-    /// The value of `y`, in `unit`. Default `0.0`.
+    /// The value of `y`, in `unit`.
     pub value: f64,
-    /// The unit of `y`. Default `"1"` (dimensionless).
+    /// The unit of `y` (`"1"`: dimensionless).
     pub unit: String,
 }
 
@@ -55,7 +54,7 @@ impl Kind for Constant {
     }
 
     fn build(p: ConstantParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let value = check::finite("value", p.value, "the constant's output y")?;
+        let value = p.value; // finite: the schema checked it
         let y = b.output::<f64>("y", &p.unit, "the constant value");
         Ok(Box::new(Constant { value, y }))
     }
@@ -98,6 +97,9 @@ mod tests {
         let err = Harness::new(&crate::registry(), "constant", "(value: inf)", 10.0)
             .err()
             .unwrap();
-        assert_eq!(err, "value must be a finite number (got inf); the constant's output y");
+        assert_eq!(
+            err,
+            "value must be a finite number (got inf); the value of `y`, in `unit`"
+        );
     }
 }

@@ -6,18 +6,18 @@
 //! `y ← u + (y − u) · exp(−dt/τ)`.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
 
 /// Parameters of [`FirstOrderLag`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FirstOrderLagParams {
-    /// The time constant τ, in s, > 0. Default `1.0`.
+    /// The lag's time constant τ.
+    #[schemars(extend("unit" = "s", "range" = "(0, inf)"))]
     pub tau_s: f64,
-    /// `y` at t = 0, in the unit of `u`. Default `0.0`.
+    /// The output `y` at t = 0, in the unit of `u`.
     pub y0: f64,
 }
 
@@ -73,8 +73,8 @@ impl Kind for FirstOrderLag {
     }
 
     fn build(p: FirstOrderLagParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let tau_s = check::positive("tau_s", p.tau_s, "s", "the lag's time constant")?;
-        let y0 = check::finite("y0", p.y0, "the lag's output at t = 0")?;
+        // The schema checked both: tau_s > 0, y0 finite.
+        let (tau_s, y0) = (p.tau_s, p.y0);
         let u = b.input::<f64>("u", "$u", "the signal to follow");
         let y = b.output::<f64>("y", "$u", "u, lagged with time constant tau_s");
         let decay = math::exp(-b.dt_s() / tau_s);
@@ -181,10 +181,10 @@ mod tests {
         let err = Harness::new(&crate::registry(), "first_order_lag", "(tau_s: -1.0)", 10.0)
             .err()
             .unwrap();
-        assert_eq!(err, "tau_s must be > 0 s (got -1); the lag's time constant");
+        assert_eq!(err, "tau_s must be > 0 s (got -1); the lag's time constant τ");
         let err = Harness::new(&crate::registry(), "first_order_lag", "(tau_s: 0.0)", 10.0)
             .err()
             .unwrap();
-        assert_eq!(err, "tau_s must be > 0 s (got 0); the lag's time constant");
+        assert_eq!(err, "tau_s must be > 0 s (got 0); the lag's time constant τ");
     }
 }

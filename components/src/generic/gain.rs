@@ -3,21 +3,21 @@
 //! Calls: `output` reads `u` (feedthrough) and writes `y = k u`; there is no state.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::Kind;
 use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Gain`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct GainParams {
-    /// The factor, in `unit_out` per `unit_in`. Default `1.0`.
+    /// The gain factor, in `unit_out` per `unit_in`.
     pub k: f64,
-    /// The unit of `u`, e.g. `Some("m")`. Default `None`: `u` takes the unit it is
-    /// wired to (`$u`), or `unit_out` when only that is given.
+    /// The unit of `u`, e.g. `Some("m")`; `None`: `u` takes the unit it is wired to
+    /// (`$u`), or `unit_out` when only that is given.
     pub unit_in: Option<String>,
-    /// The unit of `y`, e.g. `Some("ft")`. Default `None`: `y` has the unit of `u`.
+    /// The unit of `y`, e.g. `Some("m/s")`; `None`: `y` has the unit of `u`. (To change
+    /// units of one dimension, use `unit_convert`: a gain only relabels.)
     pub unit_out: Option<String>,
 }
 
@@ -66,7 +66,7 @@ impl Kind for Gain {
     }
 
     fn build(p: GainParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let k = check::finite("k", p.k, "the gain factor")?;
+        let k = p.k; // finite: the schema checked it
         let (unit_in, unit_out) = match (p.unit_in, p.unit_out) {
             (None, None) => ("$u".to_string(), "$u".to_string()),
             (Some(a), None) => (a.clone(), a),
@@ -136,6 +136,9 @@ mod tests {
         let err = Harness::new(&crate::registry(), "gain", "(k: -inf)", 10.0)
             .err()
             .unwrap();
-        assert_eq!(err, "k must be a finite number (got -inf); the gain factor");
+        assert_eq!(
+            err,
+            "k must be a finite number (got -inf); the gain factor, in `unit_out` per `unit_in`"
+        );
     }
 }

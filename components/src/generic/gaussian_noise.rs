@@ -8,20 +8,20 @@
 //! same sequence.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError, UpdateCtx};
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
 
 /// Parameters of [`GaussianNoise`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaussianNoiseParams {
-    /// The mean of `y`, in `unit`. Default `0.0`.
+    /// The noise's mean, in `unit`.
     pub mean: f64,
-    /// The standard deviation of `y`, in `unit`, ≥ 0. Default `1.0`.
+    /// The noise's standard deviation, in `unit`.
+    #[schemars(extend("range" = "[0, inf)"))]
     pub sigma: f64,
-    /// The unit of `y` (and of `mean` and `sigma`). Default `"1"` (dimensionless).
+    /// The unit of `y` (and of `mean` and `sigma`); `"1"`: dimensionless.
     pub unit: String,
 }
 
@@ -80,8 +80,8 @@ impl Kind for GaussianNoise {
     }
 
     fn build(p: GaussianNoiseParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let mean = check::finite("mean", p.mean, "the noise's mean")?;
-        let sigma = check::non_negative("sigma", p.sigma, &p.unit, "the noise's standard deviation")?;
+        // The schema checked both: mean finite, sigma ≥ 0.
+        let (mean, sigma) = (p.mean, p.sigma);
         let y = b.output::<f64>("y", &p.unit, "mean + sigma · N(0, 1)");
         let mut rng = b.rng("noise");
         let first = rng.gaussian(mean, sigma);
@@ -200,6 +200,9 @@ mod tests {
         )
         .err()
         .unwrap();
-        assert_eq!(err, "sigma must be ≥ 0 m (got -1); the noise's standard deviation");
+        assert_eq!(
+            err,
+            "sigma must be ≥ 0 (got -1); the noise's standard deviation, in `unit`"
+        );
     }
 }

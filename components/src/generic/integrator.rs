@@ -6,23 +6,22 @@
 //! the integrator never winds up: it leaves a limit as soon as `u` turns back.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx};
 use shipland_framework::registry::Kind;
 
 /// Parameters of [`Integrator`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct IntegratorParams {
-    /// `y` at t = 0, in `unit_out`; within the limits. Default `0.0`.
+    /// The output `y` at t = 0, in `unit_out`, within the limits.
     pub y0: f64,
-    /// Lowest `y`, in `unit_out`, e.g. `Some(-1.0)`. Default `None` (unbounded).
+    /// The integrator's lowest output, in `unit_out`, e.g. `Some(-1.0)`; `None`: unbounded.
     pub lower: Option<f64>,
-    /// Highest `y`, in `unit_out`, e.g. `Some(1.0)`. Default `None` (unbounded).
+    /// The integrator's highest output, in `unit_out`, e.g. `Some(1.0)`; `None`: unbounded.
     pub upper: Option<f64>,
-    /// The unit of `u`, e.g. `"m/s"`. Default `"1"` (dimensionless).
+    /// The unit of `u`, e.g. `"m/s"`.
     pub unit_in: String,
-    /// The unit of `y`: `unit_in` times seconds, e.g. `"m"`. Default `"1"`.
+    /// The unit of `y`: `unit_in` times seconds, e.g. `"m"`.
     pub unit_out: String,
 }
 
@@ -88,15 +87,10 @@ impl Kind for Integrator {
     }
 
     fn build(p: IntegratorParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let y0 = check::finite("y0", p.y0, "the integrator's output at t = 0")?;
-        let lower = match p.lower {
-            Some(l) => check::finite("lower", l, "the integrator's lowest output (None for no limit)")?,
-            None => f64::NEG_INFINITY,
-        };
-        let upper = match p.upper {
-            Some(u) => check::finite("upper", u, "the integrator's highest output (None for no limit)")?,
-            None => f64::INFINITY,
-        };
+        // Every number is finite: the schema checked it.
+        let y0 = p.y0;
+        let lower = p.lower.unwrap_or(f64::NEG_INFINITY);
+        let upper = p.upper.unwrap_or(f64::INFINITY);
         if lower >= upper {
             return Err(format!(
                 "lower must be < upper (got lower = {lower}, upper = {upper}); the range of the integrator's output"
@@ -224,7 +218,7 @@ mod tests {
         );
         assert_eq!(
             err("(upper: Some(inf))"),
-            "upper must be a finite number (got inf); the integrator's highest output (None for no limit)"
+            "upper must be a finite number (got inf); the integrator's highest output, in `unit_out`, e.g. `Some(1.0)`"
         );
     }
 }

@@ -19,10 +19,10 @@ use shipland_framework::value::Value;
 use std::io::Write;
 
 /// Parameters of [`Probe`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProbeParams {
-    /// Print one line per step to stdout. Default `false`.
+    /// Print one line per step to stdout.
     pub print: bool,
 }
 

@@ -5,25 +5,26 @@
 //! every machine.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
 use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Sine`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SineParams {
-    /// Peak deviation from `offset`, in `unit`. Default `1.0`.
+    /// The wave's peak deviation from `offset`, in `unit`.
     pub amplitude: f64,
-    /// Frequency, in Hz, ≥ 0. Default `1.0`.
+    /// The wave's frequency.
+    #[schemars(extend("unit" = "Hz", "range" = "[0, inf)"))]
     pub frequency_hz: f64,
-    /// Phase at t = 0, in rad. Default `0.0`.
+    /// The wave's phase at t = 0.
+    #[schemars(extend("unit" = "rad"))]
     pub phase_rad: f64,
-    /// Mean value, in `unit`. Default `0.0`.
+    /// The wave's mean value, in `unit`.
     pub offset: f64,
-    /// The unit of `y` (and of `amplitude` and `offset`). Default `"1"` (dimensionless).
+    /// The unit of `y` (and of `amplitude` and `offset`); `"1"`: dimensionless.
     pub unit: String,
 }
 
@@ -74,15 +75,8 @@ impl Kind for Sine {
     }
 
     fn build(p: SineParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let amplitude = check::finite("amplitude", p.amplitude, "the wave's peak deviation from offset")?;
-        let frequency_hz = check::non_negative(
-            "frequency_hz",
-            p.frequency_hz,
-            "Hz",
-            "the wave's frequency (for an inverted wave, add π to phase_rad)",
-        )?;
-        let phase_rad = check::finite("phase_rad", p.phase_rad, "the wave's phase at t = 0")?;
-        let offset = check::finite("offset", p.offset, "the wave's mean value")?;
+        // The schema checked every number (finite; frequency ≥ 0).
+        let (amplitude, frequency_hz, phase_rad, offset) = (p.amplitude, p.frequency_hz, p.phase_rad, p.offset);
         let y = b.output::<f64>("y", &p.unit, "the sine wave");
         Ok(Box::new(Sine {
             amplitude,
@@ -170,16 +164,13 @@ mod tests {
         let err = Harness::new(&crate::registry(), "sine", "(frequency_hz: -1.0)", 10.0)
             .err()
             .unwrap();
-        assert_eq!(
-            err,
-            "frequency_hz must be ≥ 0 Hz (got -1); the wave's frequency (for an inverted wave, add π to phase_rad)"
-        );
+        assert_eq!(err, "frequency_hz must be ≥ 0 Hz (got -1); the wave's frequency");
         let err = Harness::new(&crate::registry(), "sine", "(amplitude: NaN)", 10.0)
             .err()
             .unwrap();
         assert_eq!(
             err,
-            "amplitude must be a finite number (got NaN); the wave's peak deviation from offset"
+            "amplitude must be a finite number (got NaN); the wave's peak deviation from `offset`, in `unit`"
         );
     }
 }

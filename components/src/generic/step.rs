@@ -4,24 +4,24 @@
 //! time and writes `initial` or `final`; there is no state to advance.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::Kind;
 use shipland_framework::state::{self, StateError};
 use shipland_framework::time::Time;
 
 /// Parameters of [`Step`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct StepParams {
-    /// `y` before `time_s`, in `unit`. Default `0.0`.
+    /// The output before `time_s`, in `unit`.
     pub initial: f64,
-    /// `y` from `time_s` on, in `unit`. Default `1.0`. Written `final` in RON.
+    /// The output from `time_s` on, in `unit` (written `final` in RON).
     #[serde(rename = "final")]
     pub final_value: f64,
-    /// The switch time, in s, ≥ 0; rounded to the nearest nanosecond. Default `1.0`.
+    /// The switch time, rounded to the nearest nanosecond.
+    #[schemars(extend("unit" = "s", "range" = "[0, inf)"))]
     pub time_s: f64,
-    /// The unit of `y`. Default `"1"` (dimensionless).
+    /// The unit of `y`; `"1"`: dimensionless.
     pub unit: String,
 }
 
@@ -71,14 +71,8 @@ impl Kind for Step {
     }
 
     fn build(p: StepParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let initial = check::finite("initial", p.initial, "the output y before time_s")?;
-        let final_value = check::finite("final", p.final_value, "the output y from time_s on")?;
-        let time_s = check::non_negative(
-            "time_s",
-            p.time_s,
-            "s",
-            "the time at which y switches from initial to final",
-        )?;
+        // The schema checked every number (finite; time_s ≥ 0).
+        let (initial, final_value, time_s) = (p.initial, p.final_value, p.time_s);
         let switch = Time::from_secs_f64(time_s).ok_or_else(|| {
             format!("time_s is too large (got {time_s}); the time at which y switches from initial to final")
         })?;
@@ -154,14 +148,14 @@ mod tests {
             .unwrap();
         assert_eq!(
             err,
-            "time_s must be ≥ 0 s (got -1); the time at which y switches from initial to final"
+            "time_s must be ≥ 0 s (got -1); the switch time, rounded to the nearest nanosecond"
         );
         let err = Harness::new(&crate::registry(), "step", "(final: NaN)", 10.0)
             .err()
             .unwrap();
         assert_eq!(
             err,
-            "final must be a finite number (got NaN); the output y from time_s on"
+            "final must be a finite number (got NaN); the output from `time_s` on, in `unit` (written `final` in RON)"
         );
     }
 }

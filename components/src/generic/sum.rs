@@ -4,18 +4,16 @@
 //! `y = Σ signs[i] · u(i+1)`, summed in input order; there is no state.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::Kind;
 use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Sum`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SumParams {
-    /// One factor per input (dimensionless), usually `1.0` or `-1.0`: entry `i`
-    /// multiplies input `u{i+1}`, and the length is the number of inputs.
-    /// Default `[1.0, 1.0]` (`y = u1 + u2`).
+    /// The factors of the inputs, usually `1.0` or `-1.0`: entry `i` multiplies input
+    /// `u{i+1}`, and the length is the number of inputs (`[1.0, 1.0]`: `y = u1 + u2`).
     pub signs: Vec<f64>,
 }
 
@@ -66,9 +64,6 @@ impl Kind for Sum {
                         e.g. [1.0, -1.0] for y = u1 − u2"
                     .to_string(),
             );
-        }
-        for (i, &sign) in p.signs.iter().enumerate() {
-            check::finite(&format!("signs[{i}]"), sign, &format!("the factor of input u{}", i + 1))?;
         }
         let y = b.output::<f64>("y", "$u", "the weighted sum of the inputs");
         let mut terms = Vec::with_capacity(p.signs.len());
@@ -144,7 +139,7 @@ mod tests {
             .unwrap();
         assert_eq!(
             err,
-            "signs[1] must be a finite number (got NaN); the factor of input u2"
+            "signs[1] must be a finite number (got NaN); the factors of the inputs, usually `1.0` or `-1.0`"
         );
     }
 }

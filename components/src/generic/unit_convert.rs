@@ -11,7 +11,7 @@ use shipland_framework::state::{self, StateError};
 use shipland_framework::unit::{Relation, Unit};
 
 /// What the block converts: one number or a 3-vector (each component alike).
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default, schemars::JsonSchema)]
 pub enum Shape {
     #[default]
     Scalar,
@@ -19,7 +19,7 @@ pub enum Shape {
 }
 
 /// Parameters of [`UnitConvert`].
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct UnitConvertParams {
     /// The unit of `u`, e.g. `"ft"`.

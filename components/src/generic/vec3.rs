@@ -9,7 +9,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::state::StateError;
 
 /// Parameters of [`SplitVec3`] and [`JoinVec3`]: none.
-#[derive(Serialize, Deserialize, Clone, Debug, Default)]
+#[derive(Serialize, Deserialize, Clone, Debug, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NoParams {}
 

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use shipland_framework::math;
 
 /// Where the mean wind comes from (parameter `from` of kind `wind`).
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub enum WindFrom {
     /// θ_from in degrees: from East, counter-clockwise seen from above (0 = from the

@@ -23,7 +23,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
 
 /// Parameters of [`Wind`]; defaults in `models/environment/wind_sea_state_3.ron`.
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindParams {
     /// Mean wind speed at `reference_height_m`, kn, ≥ 0.

@@ -141,7 +141,10 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
             kind: leaf.kind.clone(),
             hint: did_you_mean(&registry.closest(&leaf.kind)),
         })?;
-        let hz = leaf.rate_hz.or(factory.default_rate_hz()).unwrap_or(flat.base_rate_hz);
+        let hz = leaf
+            .rate_hz
+            .or_else(|| factory.default_rate_hz(&leaf.params.text))
+            .unwrap_or(flat.base_rate_hz);
         let rate = fit_rate(hz, base_ns).map_err(|e| Error::BadRate {
             loc: leaf.loc.clone(),
             component: leaf.path.clone(),
@@ -186,6 +189,21 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
                     }
                 }
             }
+            KindError::Param { parameter, message } => Error::BadParameter {
+                // Point at the value that is refused, wherever it was written.
+                loc: super::params::split(&leaf.params.text)
+                    .ok()
+                    .and_then(|sp| {
+                        sp.entries
+                            .iter()
+                            .find(|en| en.key == parameter)
+                            .map(|en| en.value_start)
+                    })
+                    .and_then(|k| leaf.params.origin_at(k))
+                    .map_or(leaf.loc.clone(), |o| flat.sources.loc_of(&o)),
+                component: leaf.path.clone(),
+                message,
+            },
             KindError::Invalid(m) => Error::BadParameter {
                 loc: leaf.loc.clone(),
                 component: leaf.path.clone(),

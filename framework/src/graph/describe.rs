@@ -142,13 +142,13 @@ pub fn describe_kind(registry: &crate::registry::Registry, name: &str) -> Result
     use crate::component::Builder;
     use crate::time::{fit_rate, period_ns_of_hz};
     let k = registry.get(name).ok_or_else(|| format!("unknown kind `{name}`"))?;
-    let hz = k.default_rate_hz().unwrap_or(100.0);
+    let hz = k.default_rate_hz(&k.default_params()).unwrap_or(100.0);
     let base = period_ns_of_hz(hz).map_err(|e| e.to_string())?;
     let rate = fit_rate(hz, base).map_err(|e| e.to_string())?;
     let mut b = Builder::new("example", rate, 0, None, std::path::Path::new("."));
     k.build(&k.default_params(), &mut b).map_err(|e| match e {
         crate::registry::KindError::Params(e) => e.to_string(),
-        crate::registry::KindError::Invalid(m) => m,
+        crate::registry::KindError::Param { message, .. } | crate::registry::KindError::Invalid(message) => message,
     })?;
     let (decl, _) = b.finish();
     let mut s = String::new();
@@ -194,7 +194,7 @@ pub fn describe_kind(registry: &crate::registry::Registry, name: &str) -> Result
             p.description
         );
     }
-    if let Some(r) = k.default_rate_hz() {
+    if let Some(r) = k.default_rate_hz(&k.default_params()) {
         let _ = writeln!(s, "default rate: {}", fmt_hz(r));
     }
     Ok(s)

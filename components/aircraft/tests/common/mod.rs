@@ -17,7 +17,7 @@ pub struct Schedule {
     values: Vec<(f64, f64)>,
 }
 
-#[derive(Serialize, Deserialize, Default)]
+#[derive(Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScheduleParams {
     /// (from time s, value), sorted by time; before the first time the output is 0.
@@ -65,7 +65,7 @@ pub struct GroundStation {
     seq: OutputPort<i64>,
 }
 
-#[derive(Serialize, Deserialize, Default, Clone)]
+#[derive(Serialize, Deserialize, Default, Clone, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct GroundStationParams {
     /// (from time s, value) schedules, as in `test_schedule`.

@@ -10,7 +10,7 @@ use shipland_framework::registry::{Kind, Registry};
 use shipland_framework::state::StateError;
 use shipland_framework::value::Value;
 
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ConstParams {
     pub value: [f64; 3],
@@ -49,7 +49,7 @@ impl Component for TestConst {
     }
 }
 
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NoParams {}
 
