@@ -197,7 +197,7 @@ fn record_path(p: &Path) -> PathBuf {
 fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
     match cmd {
         Command::Run { graph, out, seed, sets } => {
-            let model = load(&graph, &registry(), &LoadOptions { seed, sets })?;
+            let model = load(&graph, &registry(), &LoadOptions::with_sets(seed, sets))?;
             let dir = out.unwrap_or_else(|| Path::new("runs").join(&model.name));
             let r = run_to_dir(model, &graph, &dir, &mut |_| {})?;
             let s = &r.summary;
@@ -234,13 +234,13 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Check { graph, sets } => {
-            let model = load(&graph, &registry(), &LoadOptions { seed: None, sets })?;
+            let model = load(&graph, &registry(), &LoadOptions::with_sets(None, sets))?;
             print!("{}", describe::listing(&model));
             println!("ok");
             Ok(ExitCode::SUCCESS)
         }
         Command::Graph { graph, sets } => {
-            let model = load(&graph, &registry(), &LoadOptions { seed: None, sets })?;
+            let model = load(&graph, &registry(), &LoadOptions::with_sets(None, sets))?;
             print!("{}", describe::dot(&model));
             Ok(ExitCode::SUCCESS)
         }

@@ -55,10 +55,7 @@ fn a_set_that_names_no_component_is_refused() {
     let e = load(
         Path::new("models/examples/signal_chain.ron"),
         &common::registry(),
-        &LoadOptions {
-            seed: None,
-            sets: vec!["wav.amplitude=3".into()],
-        },
+        &LoadOptions::with_sets(None, vec!["wav.amplitude=3".into()]),
     )
     .err()
     .unwrap();
@@ -73,10 +70,7 @@ fn a_set_with_a_bad_value_points_at_the_argument() {
     let e = load(
         Path::new("models/examples/signal_chain.ron"),
         &common::registry(),
-        &LoadOptions {
-            seed: None,
-            sets: vec!["wave.amplitude=\"big\"".into()],
-        },
+        &LoadOptions::with_sets(None, vec!["wave.amplitude=\"big\"".into()]),
     )
     .err()
     .unwrap();
@@ -92,10 +86,7 @@ fn a_set_of_rate_hz_changes_the_rate_and_a_bad_one_is_refused() {
         load(
             Path::new("models/examples/signal_chain.ron"),
             &common::registry(),
-            &LoadOptions {
-                seed: None,
-                sets: vec![set.into()],
-            },
+            &LoadOptions::with_sets(None, vec![set.into()]),
         )
     };
     let m = load_with("wave.rate_hz=50").unwrap();

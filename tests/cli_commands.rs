@@ -354,18 +354,21 @@ fn kinds_lists_the_kinds_and_describes_one() {
 
     let sine = ok(&common::shipland(&["kinds", "sine"]));
     assert!(
-        sine.starts_with("sine: Sine source: y = offset + amplitude sin(2π f t + phase)\nparameters (defaults):\n"),
+        sine.starts_with(
+            "sine: Sine source: y = offset + amplitude sin(2π f t + phase) (built in)\nparameters (name, type [unit] = default, range):\n"
+        ),
         "{sine}"
     );
-    // The defaults the sine's documentation states.
-    for default in [
-        "amplitude: 1.0,",
-        "frequency_hz: 1.0,",
-        "phase_rad: 0.0,",
-        "offset: 0.0,",
-        "unit: \"1\",",
+    // Every parameter with its type, unit, default and range, then its description.
+    for line in [
+        "amplitude     f64 = 1.0",
+        "frequency_hz  f64 [Hz] = 1.0, in [0, inf)",
+        "phase_rad     f64 [rad] = 0.0",
+        "offset        f64 = 0.0",
+        "unit          string = \"1\"",
+        "The wave's frequency.",
     ] {
-        assert!(sine.lines().any(|l| l.trim() == default), "no `{default}` in\n{sine}");
+        assert!(sine.lines().any(|l| l.trim() == line), "no `{line}` in\n{sine}");
     }
     let port = |text: &str, dir: &str| -> Vec<String> {
         let line = text

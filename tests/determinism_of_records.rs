@@ -301,7 +301,7 @@ fn a_restored_checkpoint_continues_bit_for_bit() {
     let (n, m) = (437, 600);
     let mut first = Simulation::new(model(graph, &LoadOptions::default()));
     continue_for(&mut first, n);
-    let saved = first.save_state();
+    let saved = first.save_state().unwrap();
     let (went_on, signals_on) = continue_for(&mut first, m);
 
     let mut restored = Simulation::new(model(graph, &LoadOptions::default()));
@@ -311,7 +311,7 @@ fn a_restored_checkpoint_continues_bit_for_bit() {
     assert_eq!(again.0.len(), m);
     assert_eq!(went_on.0, again.0, "the recorded samples after the restore differ");
     assert_eq!(signals_on, signals_again, "the signals after the restore differ");
-    assert_eq!(first.save_state(), restored.save_state());
+    assert_eq!(first.save_state().unwrap(), restored.save_state().unwrap());
 
     // The noise after the restore goes on with its stream: draw k at step 2k.
     let jitter = first.model().record[0]
@@ -354,14 +354,17 @@ fn restore_chain_into(other: Model) -> String {
     let want = refusal(&other, &chain);
     let mut sim = Simulation::new(chain);
     continue_for(&mut sim, 25);
-    let saved = sim.save_state();
+    let saved = sim.save_state().unwrap();
     let mut other = Simulation::new(other);
-    let before = other.save_state();
+    let before = other.save_state().unwrap();
     let e = other
         .load_state(&saved)
         .expect_err("a signal_chain state was restored into another graph");
     assert_eq!(other.time(), Time::ZERO);
-    assert!(other.save_state() == before, "a refused restore changed the simulation");
+    assert!(
+        other.save_state().unwrap() == before,
+        "a refused restore changed the simulation"
+    );
     assert_eq!(e.to_string(), want);
     want
 }

@@ -117,10 +117,7 @@ mod tests {
             let err = Harness::new(&reg, kind, "(no_such_param: 1.0)", 100.0)
                 .err()
                 .unwrap_or_else(|| panic!("{kind} accepted an unknown parameter"));
-            assert!(
-                err.starts_with("parameters: ") && err.contains("Unexpected field named `no_such_param`"),
-                "{kind}: {err}"
-            );
+            assert_eq!(err, "unknown parameter `no_such_param`", "{kind}");
         }
     }
 
@@ -130,9 +127,9 @@ mod tests {
         for kind in KINDS {
             let mut h = Harness::new(&reg, kind, "()", 100.0).unwrap();
             h.step().unwrap();
-            let saved = h.save_state();
+            let saved = h.save_state().unwrap();
             h.load_state(&saved).unwrap_or_else(|e| panic!("{kind}: {e}"));
-            assert_eq!(h.save_state(), saved, "{kind}");
+            assert_eq!(h.save_state().unwrap(), saved, "{kind}");
             let mut extra = saved.clone();
             extra.push(0);
             assert!(h.load_state(&extra).is_err(), "{kind} accepted trailing bytes");

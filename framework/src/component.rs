@@ -26,6 +26,8 @@
 //! State is explicit: [`Component::save_state`] and [`Component::load_state`] give
 //! bytes that restore the component exactly (FMU state, checkpoints, replays).
 
+use crate::graph::build::ExternalFile;
+use crate::graph::loader::{FileLoader, Loader};
 use crate::rng::RngStream;
 use crate::state::StateError;
 use crate::time::{Rate, Time};
@@ -35,6 +37,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// An error raised by a component while stepping; the scheduler adds its path and time.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,8 +73,9 @@ pub trait Component: Send {
     /// Called once after the last step, to report results.
     fn finish(&mut self, _ctx: &mut FinishCtx<'_>) {}
 
-    /// Appends the component's whole state to `out`.
-    fn save_state(&self, out: &mut Vec<u8>);
+    /// Appends the component's whole state to `out`, or says why it cannot (an FMU
+    /// without state saving, say: a checkpoint of its graph is then refused).
+    fn save_state(&self, out: &mut Vec<u8>) -> Result<(), StateError>;
 
     /// Restores a state written by `save_state` of the same kind and parameters.
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError>;
@@ -92,6 +96,13 @@ pub trait PortType: 'static {
     fn matches(ty: &ValueType) -> bool;
     fn read(v: &Value) -> Self::Read<'_>;
     fn write(slot: &mut Value, v: Self::Write<'_>);
+    /// What an input of this type reads at a step its producer did not write it:
+    /// `None` to hold the last value (every type but byte packets, which are
+    /// delivered once).
+    #[inline]
+    fn not_fresh<'a>() -> Option<Self::Read<'a>> {
+        None
+    }
 }
 
 /// A 3-vector port value, e.g. a position in {U}.
@@ -200,6 +211,10 @@ impl PortType for Message {
 impl PortType for Bytes {
     type Read<'a> = &'a [u8];
     type Write<'a> = &'a [u8];
+    #[inline]
+    fn not_fresh<'a>() -> Option<&'a [u8]> {
+        Some(&[])
+    }
     fn fixed_type() -> Option<ValueType> {
         None
     }
@@ -336,6 +351,8 @@ pub struct Builder {
     base_dir: PathBuf,
     decl: Declaration,
     problems: Vec<String>,
+    loader: Arc<dyn Loader>,
+    files: Vec<ExternalFile>,
 }
 
 impl Builder {
@@ -351,7 +368,14 @@ impl Builder {
             base_dir: base_dir.to_path_buf(),
             decl: Declaration::default(),
             problems: Vec::new(),
+            loader: Arc::new(FileLoader),
+            files: Vec::new(),
         }
+    }
+
+    /// Reads files through `loader` (the model's) instead of the file system.
+    pub fn set_loader(&mut self, loader: Arc<dyn Loader>) {
+        self.loader = loader;
     }
 
     /// The component's path in the flattened graph, e.g. `uav2/gps`.
@@ -375,7 +399,25 @@ impl Builder {
 
     /// Resolves a file named in a parameter against the graph file's folder.
     pub fn resolve_path(&self, p: &str) -> PathBuf {
-        self.base_dir.join(p)
+        crate::graph::loader::normalise(&self.base_dir.join(p))
+    }
+
+    /// Reads a file the kind needs (an FMU, a table) named in parameter `param`,
+    /// relative to the graph file's folder, through the model's loader. Its SHA-256
+    /// becomes part of the model's fingerprint, so that a saved state or a campaign
+    /// folder is not reused with another file of the same name.
+    pub fn read_file(&mut self, param: &str, p: &str) -> Result<Arc<[u8]>, String> {
+        use sha2::{Digest, Sha256};
+        let path = self.resolve_path(p);
+        let bytes = self
+            .loader
+            .read(&path, crate::graph::loader::MAX_DATA_BYTES)
+            .map_err(|e| format!("{param}: cannot read {}: {e}", path.display()))?;
+        let sha256 = crate::state::hex(&Sha256::digest(&bytes));
+        if !self.files.iter().any(|f| f.path == path) {
+            self.files.push(ExternalFile { path, sha256 });
+        }
+        Ok(bytes)
     }
 
     /// Declares an input of a type fixed by `T` (`f64`, `i64`, `bool`, [`Vec3`], [`AnyValue`]).
@@ -534,17 +576,25 @@ impl Builder {
     pub(crate) fn finish(self) -> (Declaration, Vec<String>) {
         (self.decl, self.problems)
     }
+
+    pub(crate) fn finish_with_files(self) -> (Declaration, Vec<String>, Vec<ExternalFile>) {
+        (self.decl, self.problems, self.files)
+    }
 }
 
 // ---------------------------------------------------------------------------
 // Contexts of the calls
+
+/// The producer of an input fed by the model's driver ([`InputMap::producer`]).
+pub(crate) const EXTERNAL: u32 = u32::MAX - 1;
 
 /// Where each input of one component reads from.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct InputMap {
     /// Index of the signal slot each input reads.
     pub signal: Vec<u32>,
-    /// Index of the component that writes that slot (`u32::MAX` for a constant default).
+    /// Index of the component that writes that slot ([`EXTERNAL`] for the driver,
+    /// `u32::MAX` for a constant default).
     pub producer: Vec<u32>,
     /// Whether each input is declared feedthrough.
     pub feedthrough: Vec<bool>,
@@ -553,14 +603,45 @@ pub(crate) struct InputMap {
 /// What a read of a component's own output during `output()` sees (it is flagged too).
 static HOLE: Value = Value::F64(0.0);
 
+/// A slice of the signal store with a hole where the running component's own outputs
+/// are (borrowed mutably by it for the call).
+#[derive(Clone, Copy)]
+pub(crate) struct Around<'a, T> {
+    pub lo: &'a [T],
+    pub hi: &'a [T],
+    pub hole_start: usize,
+    pub hole_len: usize,
+}
+
+impl<'a, T> Around<'a, T> {
+    /// The whole store, no hole.
+    pub fn all(v: &'a [T]) -> Around<'a, T> {
+        Around {
+            lo: v,
+            hi: &[],
+            hole_start: v.len(),
+            hole_len: 0,
+        }
+    }
+
+    #[inline]
+    fn get(&self, s: usize) -> Option<&'a T> {
+        if s < self.hole_start {
+            self.lo.get(s)
+        } else if s >= self.hole_start + self.hole_len {
+            self.hi.get(s - self.hole_start - self.hole_len)
+        } else {
+            None
+        }
+    }
+}
+
 /// Read access to inputs, shared by the output and update calls.
 pub struct Inputs<'a> {
-    lo: &'a [Value],
-    hi: &'a [Value],
-    hole_start: usize,
-    hole_len: usize,
+    signals: Around<'a, Value>,
+    /// The base step at which each slot was last written.
+    written: Around<'a, u64>,
     map: &'a InputMap,
-    last_run: &'a [u64],
     step: u64,
     time: Time,
     rate: Rate,
@@ -571,23 +652,18 @@ pub struct Inputs<'a> {
 impl<'a> Inputs<'a> {
     #[expect(clippy::too_many_arguments, reason = "internal constructor called from two places")]
     pub(crate) fn new(
-        lo: &'a [Value],
-        hi: &'a [Value],
-        hole: (usize, usize),
+        signals: Around<'a, Value>,
+        written: Around<'a, u64>,
         map: &'a InputMap,
-        last_run: &'a [u64],
         step: u64,
         time: Time,
         rate: Rate,
         output_phase: bool,
     ) -> Inputs<'a> {
         Inputs {
-            lo,
-            hi,
-            hole_start: hole.0,
-            hole_len: hole.1,
+            signals,
+            written,
             map,
-            last_run,
             step,
             time,
             rate,
@@ -602,29 +678,31 @@ impl<'a> Inputs<'a> {
         if self.output_phase && !self.map.feedthrough[i] {
             self.violation.set(Some(input));
         }
-        let s = self.map.signal[i] as usize;
-        if s < self.hole_start {
-            &self.lo[s]
-        } else if s >= self.hole_start + self.hole_len {
-            &self.hi[s - self.hole_start - self.hole_len]
-        } else {
-            // Only a component's own output lands in the hole, and an input wired to
-            // its own component's output is refused as a loop if it is feedthrough;
-            // reading it in output() is flagged as a violation just above.
-            &HOLE
-        }
+        // Only a component's own output lands in the hole, and an input wired to its
+        // own component's output is refused as a loop if it is feedthrough; reading
+        // it in output() is flagged as a violation just above.
+        self.signals.get(self.map.signal[i] as usize).unwrap_or(&HOLE)
     }
 
-    /// The latest value written to `port`'s producer (sample and hold).
+    /// The latest value written to `port`'s producer (sample and hold). A byte packet
+    /// is delivered once: at a step its producer did not write it, it reads empty.
     #[inline]
     pub fn input<T: PortType>(&self, port: InputPort<T>) -> T::Read<'_> {
+        if let Some(empty) = T::not_fresh()
+            && !self.is_fresh(port)
+        {
+            // Mark the read for the feedthrough check all the same.
+            let _ = self.slot(port.index);
+            return empty;
+        }
         T::read(self.slot(port.index))
     }
 
-    /// Whether `port`'s producer wrote it at the current step (new data, not a held value).
+    /// Whether `port`'s value was written at the current step (by its producer, or by
+    /// the driver for an external input): new data, not a held value.
     pub fn is_fresh<T>(&self, port: InputPort<T>) -> bool {
-        let p = self.map.producer[port.index()];
-        p != u32::MAX && self.last_run[p as usize] == self.step
+        let s = self.map.signal[port.index()] as usize;
+        self.written.get(s).is_some_and(|&w| w == self.step)
     }
 
     /// The current time.
@@ -656,6 +734,8 @@ impl<'a> Inputs<'a> {
 pub struct OutputCtx<'a> {
     pub(crate) inputs: Inputs<'a>,
     pub(crate) outputs: &'a mut [Value],
+    /// The step each output was last written at.
+    pub(crate) written: &'a mut [u64],
     pub(crate) reports: &'a mut Reports,
 }
 
@@ -671,10 +751,13 @@ impl OutputCtx<'_> {
     #[inline]
     pub fn set<T: PortType>(&mut self, port: OutputPort<T>, v: T::Write<'_>) {
         T::write(&mut self.outputs[port.index()], v);
+        self.written[port.index()] = self.inputs.step;
     }
 
-    /// Direct access to an output's value (for in-place edits of large values).
+    /// Direct access to an output's value (for in-place edits of large values); it
+    /// counts as written at this step.
     pub fn output_mut<T>(&mut self, port: OutputPort<T>) -> &mut Value {
+        self.written[port.index()] = self.inputs.step;
         &mut self.outputs[port.index()]
     }
 

@@ -92,8 +92,9 @@ pub struct Summary {
     pub wall_time_s: f64,
     pub record: RecordSummary,
     /// SHA-256 of the whole simulation state at the end (every component's state,
-    /// every signal): two runs that end in the same state have the same hash.
-    pub final_state_sha256: String,
+    /// every signal): two runs that end in the same state have the same hash; `null`
+    /// when a component cannot save its state.
+    pub final_state_sha256: Option<String>,
     /// Scalar results reported by components, by component path.
     pub results: BTreeMap<String, BTreeMap<String, serde_json::Value>>,
     pub error: Option<String>,
@@ -169,7 +170,7 @@ pub fn run_to_dir(
             samples,
             signals,
         },
-        final_state_sha256: sim.state_hash(),
+        final_state_sha256: sim.state_hash().ok(),
         results: sim.reports(),
         error: outcome.error.as_ref().map(|e| e.to_string()),
     };

@@ -21,13 +21,16 @@ impl fmt::Display for StateError {
 
 impl std::error::Error for StateError {}
 
-/// Appends the encoding of `state` to `out`.
-pub fn save<T: Serialize>(state: &T, out: &mut Vec<u8>) {
-    // Encoding into a Vec cannot fail for plain data (no maps with non-string keys,
-    // no unsized sequences); a failure would be a bug in the state type itself.
+/// Appends the encoding of `state` to `out`. Plain data always encodes; for a state
+/// type postcard cannot encode (a sequence of unknown length, say) it gives the
+/// reason, and `out` is left empty.
+pub fn save<T: Serialize>(state: &T, out: &mut Vec<u8>) -> Result<(), StateError> {
     match postcard::to_extend(state, std::mem::take(out)) {
-        Ok(v) => *out = v,
-        Err(e) => panic!("component state is not serialisable: {e}"),
+        Ok(v) => {
+            *out = v;
+            Ok(())
+        }
+        Err(e) => Err(StateError(format!("the state does not encode: {e}"))),
     }
 }
 
@@ -50,13 +53,37 @@ pub fn load<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, StateError> {
 #[macro_export]
 macro_rules! state_in_field {
     ($field:ident) => {
-        fn save_state(&self, out: &mut Vec<u8>) {
-            $crate::state::save(&self.$field, out);
+        fn save_state(&self, out: &mut Vec<u8>) -> Result<(), $crate::state::StateError> {
+            $crate::state::save(&self.$field, out)
         }
 
         fn load_state(&mut self, bytes: &[u8]) -> Result<(), $crate::state::StateError> {
             self.$field = $crate::state::load(bytes)?;
             Ok(())
+        }
+    };
+}
+
+/// Implements [`crate::component::Component::save_state`] and `load_state` for a
+/// component without state (its outputs are functions of its inputs): it saves
+/// nothing and refuses any bytes. Write `shipland_framework::stateless!();` inside
+/// the `impl Component for …` block.
+#[macro_export]
+macro_rules! stateless {
+    () => {
+        fn save_state(&self, _out: &mut Vec<u8>) -> Result<(), $crate::state::StateError> {
+            Ok(())
+        }
+
+        fn load_state(&mut self, bytes: &[u8]) -> Result<(), $crate::state::StateError> {
+            if bytes.is_empty() {
+                Ok(())
+            } else {
+                Err($crate::state::StateError(format!(
+                    "this block has no state, but got {} bytes",
+                    bytes.len()
+                )))
+            }
         }
     };
 }
@@ -90,7 +117,7 @@ mod tests {
             v: vec![f64::MIN_POSITIVE, -0.0],
         };
         let mut b = Vec::new();
-        save(&s, &mut b);
+        save(&s, &mut b).unwrap();
         let back: S = load(&b).unwrap();
         assert_eq!(back.x.to_bits(), s.x.to_bits());
         assert_eq!(back.v[1].to_bits(), (-0.0f64).to_bits());

@@ -4,7 +4,6 @@
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError, Vec3};
 use shipland_framework::registry::{Kind, Registry};
-use shipland_framework::state::StateError;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -42,14 +41,7 @@ impl Component for Vec3Source {
         ctx.set(self.p, self.value);
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, b: &[u8]) -> Result<(), StateError> {
-        if b.is_empty() {
-            Ok(())
-        } else {
-            Err(StateError("Vec3Source has no state".into()))
-        }
-    }
+    shipland_framework::stateless!();
 }
 
 /// The built-in kinds plus the test-only ones.

@@ -885,13 +885,13 @@ mod tests {
             a.step().unwrap();
         }
         let mut b = bench("()");
-        b.load_state(&a.save_state()).unwrap();
+        b.load_state(&a.save_state().unwrap()).unwrap();
         command(&mut b, 1, 0.2, 2.0, 27.0);
         for _ in 0..200 {
             a.step().unwrap();
             b.step().unwrap();
         }
-        assert_eq!(a.save_state(), b.save_state());
+        assert_eq!(a.component_state().unwrap(), b.component_state().unwrap());
         assert_eq!(a.f64("n_z").unwrap().to_bits(), b.f64("n_z").unwrap().to_bits());
     }
 }

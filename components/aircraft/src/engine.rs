@@ -312,7 +312,7 @@ mod tests {
         a.set_input("cut", Value::Bool(true)).unwrap();
         run(&mut a, 1);
         let mut b = bench("()", 100.0);
-        b.load_state(&a.save_state()).unwrap();
+        b.load_state(&a.save_state().unwrap()).unwrap();
         b.set_input("delta_t", Value::F64(0.8)).unwrap();
         run(&mut a, 20);
         run(&mut b, 20);

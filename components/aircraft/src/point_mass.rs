@@ -758,14 +758,14 @@ mod tests {
         set(&mut a, 1.1, 0.2, 12.0, 0.0003);
         a.set_input("wind", Value::Vec3([1.0, 2.0, 0.5])).unwrap();
         run(&mut a, 37);
-        let saved = a.save_state();
+        let saved = a.save_state().unwrap();
         let mut b = bench("()");
         b.load_state(&saved).unwrap();
         set(&mut b, 1.1, 0.2, 12.0, 0.0003);
         b.set_input("wind", Value::Vec3([1.0, 2.0, 0.5])).unwrap();
         run(&mut a, 50);
         run(&mut b, 50);
-        assert_eq!(a.save_state(), b.save_state());
+        assert_eq!(a.component_state().unwrap(), b.component_state().unwrap());
         assert_eq!(vec3(&a, "velocity"), vec3(&b, "velocity"));
     }
 }

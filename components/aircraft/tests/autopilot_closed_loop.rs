@@ -296,13 +296,13 @@ fn the_closed_loop_is_deterministic_and_resumes_from_a_checkpoint() {
     ];
     let mut a = closed_loop(&sets);
     a.run_to(4.0);
-    let checkpoint = a.sim.save_state();
+    let checkpoint = a.sim.save_state().unwrap();
     a.run_to(10.0);
     let mut b = closed_loop(&sets);
     b.run_to(10.0);
-    assert_eq!(a.sim.state_hash(), b.sim.state_hash());
+    assert_eq!(a.sim.state_hash().unwrap(), b.sim.state_hash().unwrap());
     let mut c = closed_loop(&sets);
     c.sim.load_state(&checkpoint).unwrap();
     c.run_to(10.0);
-    assert_eq!(a.sim.state_hash(), c.sim.state_hash());
+    assert_eq!(a.sim.state_hash().unwrap(), c.sim.state_hash().unwrap());
 }

@@ -32,10 +32,7 @@ fn every_kind_refuses_an_unknown_parameter() {
     let reg = shipland_aircraft::registry();
     for (kind, rate) in KINDS {
         let err = Harness::new(&reg, kind, "(no_such_param: 1.0)", rate).err().unwrap();
-        assert!(
-            err.starts_with("parameters: ") && err.contains("no_such_param"),
-            "{kind}: {err}"
-        );
+        assert_eq!(err, "unknown parameter `no_such_param`", "{kind}");
     }
 }
 
@@ -50,9 +47,9 @@ fn every_kind_restores_its_own_saved_state() {
             h.set_input("n_z", shipland_framework::value::Value::F64(1.0)).ok();
         }
         h.step().unwrap();
-        let saved = h.save_state();
+        let saved = h.save_state().unwrap();
         h.load_state(&saved).unwrap_or_else(|e| panic!("{kind}: {e}"));
-        assert_eq!(h.save_state(), saved, "{kind}");
+        assert_eq!(h.save_state().unwrap(), saved, "{kind}");
         let mut extra = saved.clone();
         extra.push(0);
         assert!(h.load_state(&extra).is_err(), "{kind} accepted trailing bytes");

@@ -101,19 +101,19 @@ mod tests {
             for _ in 0..30 {
                 h.step().unwrap_or_else(|e| panic!("{kind}: {e}"));
             }
-            let saved = h.save_state();
+            let saved = h.save_state().unwrap();
             let mut again = Harness::new(&reg, kind, "()", 20.0).unwrap();
             setup(&mut again);
             for _ in 0..30 {
                 again.step().unwrap();
             }
             again.load_state(&saved).unwrap_or_else(|e| panic!("{kind}: {e}"));
-            assert_eq!(again.save_state(), saved, "{kind}");
+            assert_eq!(again.save_state().unwrap(), saved, "{kind}");
             let mut extra = saved.clone();
             extra.push(0);
             assert!(h.load_state(&extra).is_err(), "{kind} accepted trailing bytes");
             let err = Harness::new(&reg, kind, "(no_such_param: 1.0)", 20.0).err().unwrap();
-            assert!(err.contains("Unexpected field named `no_such_param`"), "{kind}: {err}");
+            assert_eq!(err, "unknown parameter `no_such_param`", "{kind}");
         }
     }
 }

@@ -563,10 +563,10 @@ mod tests {
         fly(&mut a, net, rel, 1.0);
         let mut b = bench();
         fly(&mut b, net, rel, 1.0);
-        b.load_state(&a.save_state()).unwrap();
+        b.load_state(&a.save_state().unwrap()).unwrap();
         fly(&mut a, net, rel, 5.0);
         fly(&mut b, net, rel, 5.0);
-        assert_eq!(a.save_state(), b.save_state());
+        assert_eq!(a.component_state().unwrap(), b.component_state().unwrap());
         assert_eq!(a.reports(), b.reports());
     }
 }

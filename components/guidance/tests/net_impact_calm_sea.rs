@@ -94,10 +94,7 @@ fn every_error_source_of_the_sea_state_3_campaign_switches_something_off() {
     assert_eq!(names, ["DGPS", "baro", "mean wind", "turbulence", "ship motion"]);
     let registry = shipland_components::registry();
     for source in &campaign.error_sources {
-        let opts = LoadOptions {
-            seed: None,
-            sets: source.off.clone(),
-        };
+        let opts = LoadOptions::with_sets(None, source.off.clone());
         load(&path, &registry, &opts).unwrap_or_else(|e| panic!("{}: {e}", source.name));
     }
 }

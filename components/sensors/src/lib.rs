@@ -106,7 +106,7 @@ mod tests {
             for _ in 0..30 {
                 h.step().unwrap();
             }
-            let saved = h.save_state();
+            let saved = h.save_state().unwrap();
             // A restored block resumes at the same time (in a graph the run's clock
             // is restored with it), so bring the second bench to t = 0.3 s first.
             let mut again = Harness::new(&reg, kind, "()", 100.0).unwrap();
@@ -114,7 +114,7 @@ mod tests {
                 again.step().unwrap();
             }
             again.load_state(&saved).unwrap_or_else(|e| panic!("{kind}: {e}"));
-            assert_eq!(again.save_state(), saved, "{kind}");
+            assert_eq!(again.save_state().unwrap(), saved, "{kind}");
             for _ in 0..30 {
                 h.step().unwrap();
                 again.step().unwrap();
@@ -131,7 +131,7 @@ mod tests {
             extra.push(0);
             assert!(h.load_state(&extra).is_err(), "{kind} accepted trailing bytes");
             let err = Harness::new(&reg, kind, "(no_such_param: 1.0)", 100.0).err().unwrap();
-            assert!(err.contains("Unexpected field named `no_such_param`"), "{kind}: {err}");
+            assert_eq!(err, "unknown parameter `no_such_param`", "{kind}");
         }
     }
 }

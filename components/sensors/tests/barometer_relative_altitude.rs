@@ -18,10 +18,7 @@ fn relative_altitude_error_is_one_metre() {
     let n = 4000;
     let (mut s_rel, mut s_uav) = (0.0, 0.0);
     for seed in 0..n {
-        let opts = LoadOptions {
-            seed: Some(seed),
-            sets: vec![],
-        };
+        let opts = LoadOptions::with_sets(Some(seed), vec![]);
         let mut sim = Simulation::new(load(&graph, &registry, &opts).unwrap_or_else(|e| panic!("{e}")));
         sim.step_once(&mut NoObserver).unwrap();
         let rel_err = f64_of(signal(&sim, "relative.y")) - (60.0 - 12.0);

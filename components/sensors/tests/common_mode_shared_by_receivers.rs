@@ -17,10 +17,7 @@ use std::path::Path;
 
 fn simulation(sets: &[&str]) -> Simulation {
     let graph = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/common_mode_shared_by_receivers.ron");
-    let opts = LoadOptions {
-        seed: None,
-        sets: sets.iter().map(|s| s.to_string()).collect(),
-    };
+    let opts = LoadOptions::with_sets(None, sets.iter().map(|s| s.to_string()).collect());
     Simulation::new(load(&graph, &common::registry(), &opts).unwrap_or_else(|e| panic!("{e}")))
 }
 

@@ -326,8 +326,8 @@ impl Component for Ship {
         Ok(())
     }
 
-    fn save_state(&self, out: &mut Vec<u8>) {
-        state::save(&self.state, out);
+    fn save_state(&self, out: &mut Vec<u8>) -> Result<(), StateError> {
+        state::save(&self.state, out)
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
@@ -465,7 +465,7 @@ mod tests {
         for _ in 0..37 {
             h.step().unwrap();
         }
-        let saved = h.save_state();
+        let saved = h.save_state().unwrap();
         let mut again = Harness::with_seed(&r, "ship", sea, 10.0, 5).unwrap();
         again.load_state(&saved).unwrap();
         for _ in 0..20 {
@@ -475,7 +475,7 @@ mod tests {
                 assert_eq!(h.output(port).unwrap(), again.output(port).unwrap(), "{port}");
             }
         }
-        assert_eq!(h.save_state(), again.save_state());
+        assert_eq!(h.save_state().unwrap(), again.save_state().unwrap());
         let mut extra = saved.clone();
         extra.push(0);
         assert!(again.load_state(&extra).is_err());

@@ -5,7 +5,6 @@
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::Kind;
-use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Constant`].
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
@@ -67,13 +66,7 @@ impl Component for Constant {
     }
 
     // Stateless: the state is `()`, which saves as no bytes.
-    fn save_state(&self, out: &mut Vec<u8>) {
-        state::save(&(), out);
-    }
-
-    fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        state::load::<()>(bytes)
-    }
+    shipland_framework::stateless!();
 }
 
 #[cfg(test)]

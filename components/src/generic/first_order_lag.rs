@@ -165,7 +165,7 @@ mod tests {
         for _ in 0..7 {
             h.step().unwrap();
         }
-        let saved = h.save_state();
+        let saved = h.save_state().unwrap();
         let mut again = Harness::new(&crate::registry(), "first_order_lag", "(tau_s: 0.3)", 50.0).unwrap();
         again.load_state(&saved).unwrap();
         again.set_input("u", Value::F64(1.0)).unwrap();

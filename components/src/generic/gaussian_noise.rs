@@ -180,7 +180,7 @@ mod tests {
     fn a_restored_state_resumes_the_identical_sequence() {
         let mut h = bench("(sigma: 2.0)", 9);
         samples(&mut h, 10);
-        let saved = h.save_state();
+        let saved = h.save_state().unwrap();
         let expected = samples(&mut h, 20);
         // Another seed: everything the sequence depends on must come from the state.
         let mut back = bench("(sigma: 2.0)", 1234);

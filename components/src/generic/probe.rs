@@ -187,7 +187,7 @@ mod tests {
             h.set_input("u", v.clone()).unwrap();
             h.step().unwrap();
         }
-        shipland_framework::state::load(&h.save_state()).unwrap()
+        shipland_framework::state::load(&h.component_state().unwrap()).unwrap()
     }
 
     #[test]

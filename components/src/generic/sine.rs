@@ -8,7 +8,6 @@ use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
-use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Sine`].
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
@@ -96,13 +95,7 @@ impl Component for Sine {
     }
 
     // Stateless: the output is a function of time alone.
-    fn save_state(&self, out: &mut Vec<u8>) {
-        state::save(&(), out);
-    }
-
-    fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        state::load::<()>(bytes)
-    }
+    shipland_framework::stateless!();
 }
 
 #[cfg(test)]

@@ -6,7 +6,6 @@
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::Kind;
-use shipland_framework::state::{self, StateError};
 
 /// Parameters of [`Sum`].
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
@@ -85,13 +84,7 @@ impl Component for Sum {
     }
 
     // Stateless: the output is a function of the inputs alone.
-    fn save_state(&self, out: &mut Vec<u8>) {
-        state::save(&(), out);
-    }
-
-    fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        state::load::<()>(bytes)
-    }
+    shipland_framework::stateless!();
 }
 
 #[cfg(test)]

@@ -7,7 +7,6 @@
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, Vec3};
 use shipland_framework::registry::Kind;
-use shipland_framework::state::{self, StateError};
 use shipland_framework::unit::{Relation, Unit};
 
 /// What the block converts: one number or a 3-vector (each component alike).
@@ -131,13 +130,7 @@ impl Component for UnitConvert {
     }
 
     // Stateless: the output is a function of the input alone.
-    fn save_state(&self, out: &mut Vec<u8>) {
-        state::save(&(), out);
-    }
-
-    fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        state::load::<()>(bytes)
-    }
+    shipland_framework::stateless!();
 }
 
 #[cfg(test)]

@@ -6,23 +6,11 @@
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, Vec3};
 use shipland_framework::registry::Kind;
-use shipland_framework::state::StateError;
 
 /// Parameters of [`SplitVec3`] and [`JoinVec3`]: none.
 #[derive(Serialize, Deserialize, Clone, Debug, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NoParams {}
-
-fn no_state(bytes: &[u8]) -> Result<(), StateError> {
-    if bytes.is_empty() {
-        Ok(())
-    } else {
-        Err(StateError(format!(
-            "this block has no state, but got {} bytes",
-            bytes.len()
-        )))
-    }
-}
 
 /// Kind `split_vec3`: `x, y, z` of `u`. All ports share the unit `$u`.
 ///
@@ -70,10 +58,7 @@ impl Component for SplitVec3 {
         }
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        no_state(bytes)
-    }
+    shipland_framework::stateless!();
 }
 
 /// Kind `join_vec3`: `y = (x, y, z)`. All ports share the unit `$u`.
@@ -121,8 +106,5 @@ impl Component for JoinVec3 {
         ctx.set(self.v, v);
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        no_state(bytes)
-    }
+    shipland_framework::stateless!();
 }

@@ -89,10 +89,10 @@ mod tests {
         for _ in 0..30 {
             h.step().unwrap();
         }
-        let saved = h.save_state();
+        let saved = h.save_state().unwrap();
         let mut again = Harness::new(&reg, "wind", "()", 100.0).unwrap();
         again.load_state(&saved).unwrap();
-        assert_eq!(again.save_state(), saved);
+        assert_eq!(again.save_state().unwrap(), saved);
         again.set_input("position", Value::Vec3([0.0, 0.0, 40.0])).unwrap();
         again.set_input("airspeed", Value::F64(20.0)).unwrap();
         for _ in 0..30 {
@@ -104,6 +104,6 @@ mod tests {
         extra.push(0);
         assert!(h.load_state(&extra).is_err());
         let err = Harness::new(&reg, "wind", "(no_such_param: 1.0)", 100.0).err().unwrap();
-        assert!(err.contains("Unexpected field named `no_such_param`"), "{err}");
+        assert_eq!(err, "unknown parameter `no_such_param`");
     }
 }

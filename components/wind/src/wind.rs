@@ -339,13 +339,15 @@ mod tests {
     }
 
     #[test]
-    fn a_non_finite_input_stops_the_step_with_its_name() {
+    fn a_non_finite_input_never_reaches_the_wind() {
+        // In a graph, a producer's NaN output stops the run before any consumer reads
+        // it; from outside, the driver refuses it: the wind never sees one.
         let mut h = Harness::new(&crate::registry(), "wind", "()", 100.0).unwrap();
         h.set_input("position", Value::Vec3([0.0, 0.0, 30.0])).unwrap();
-        h.set_input("airspeed", Value::F64(f64::NAN)).unwrap();
         assert_eq!(
-            h.step().unwrap_err(),
-            "input airspeed is NaN at t = 0 s; the wind needs a finite airspeed"
+            h.set_input("airspeed", Value::F64(f64::NAN)).unwrap_err(),
+            "at t = 0 s: input `bench.airspeed` of the model is NaN; give it a finite number"
         );
+        h.step().unwrap();
     }
 }

@@ -9,7 +9,9 @@
 use super::spec::{Campaign, draw, run_seed};
 use crate::error::Error;
 use crate::exec::{NoObserver, Simulation, StopReason};
-use crate::graph::build::{LoadOptions, load};
+use crate::graph::build::{LoadOptions, Model, build_with, load, load_flat};
+use crate::graph::flatten::{Flat, SetArg};
+use crate::graph::loader::FileLoader;
 use crate::registry::Registry;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -17,7 +19,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 
 /// The results of one run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,6 +52,20 @@ pub struct Meta {
     pub extra_sets: Vec<String>,
     /// (index, count); (0, 1) for the whole campaign.
     pub shard: (usize, usize),
+}
+
+impl Meta {
+    /// Whether two folders hold the same campaign: the same model (by fingerprint,
+    /// whatever the graph's path is spelled), runs, seed, draws, overrides and shard.
+    pub fn same_campaign(&self, other: &Meta) -> bool {
+        self.model_fingerprint == other.model_fingerprint
+            && self.graph_sha256 == other.graph_sha256
+            && self.runs == other.runs
+            && self.seed == other.seed
+            && self.vary == other.vary
+            && self.extra_sets == other.extra_sets
+            && self.shard == other.shard
+    }
 }
 
 /// How to run a campaign.
@@ -88,29 +104,65 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), Error> {
     Ok((i, n))
 }
 
-fn meta_of(c: &Campaign, registry: &Registry, opts: &Options) -> Result<Meta, Error> {
-    let base = load(
-        &c.graph,
-        registry,
-        &LoadOptions {
-            seed: None,
-            sets: opts.extra_sets.clone(),
-        },
-    )?;
-    let text = std::fs::read(&c.graph).map_err(|e| Error::Io {
-        file: c.graph.display().to_string(),
-        source: e,
-    })?;
-    Ok(Meta {
-        graph: c.graph.display().to_string(),
-        graph_sha256: crate::state::hex(&Sha256::digest(&text)),
-        model_fingerprint: base.fingerprint.clone(),
-        runs: c.runs,
-        seed: c.seed,
-        vary: c.vary.iter().map(|v| v.set.clone()).collect(),
-        extra_sets: opts.extra_sets.clone(),
-        shard: opts.shard,
-    })
+/// A campaign's model, read once: every run is built from it in memory.
+pub struct Prepared {
+    /// The graph flattened with the extra overrides and no drawn values.
+    flat: Flat,
+    /// The files the model reads (graphs, parameter files, kinds' data files).
+    opts: LoadOptions,
+    pub meta: Meta,
+}
+
+impl Prepared {
+    /// Reads the campaign's graph and every file it names once, builds the model once
+    /// (its fingerprint names the campaign) and keeps what each run needs.
+    pub fn new(c: &Campaign, registry: &Registry, opts: &Options) -> Result<Prepared, Error> {
+        let base_opts = LoadOptions::with_sets(None, opts.extra_sets.clone());
+        let base = load(&c.graph, registry, &base_opts)?;
+        let memory = base.memory_loader(&FileLoader)?;
+        let text = std::fs::read(&c.graph).map_err(|e| Error::Io {
+            file: c.graph.display().to_string(),
+            source: e,
+        })?;
+        let meta = Meta {
+            graph: c.graph.display().to_string(),
+            graph_sha256: crate::state::hex(&Sha256::digest(&text)),
+            model_fingerprint: base.fingerprint.clone(),
+            runs: c.runs,
+            seed: c.seed,
+            vary: c.vary.iter().map(|v| v.set.clone()).collect(),
+            extra_sets: opts.extra_sets.clone(),
+            shard: opts.shard,
+        };
+        let opts = LoadOptions {
+            loader: Some(Arc::new(memory)),
+            ..base_opts
+        };
+        let flat = load_flat(&c.graph, registry, &opts)?;
+        Ok(Prepared { flat, opts, meta })
+    }
+
+    /// Builds the model of run `index` from memory: the drawn values as overrides, the
+    /// run's seed.
+    fn model(&self, c: &Campaign, registry: &Registry, index: usize) -> Result<(u64, Vec<String>, Model), Error> {
+        let seed = run_seed(c.seed, index);
+        let varied: Vec<String> = c.vary.iter().map(|v| draw(c.seed, index, v)).collect();
+        let sets: Vec<SetArg> = c
+            .vary
+            .iter()
+            .zip(&varied)
+            .map(|(v, x)| SetArg {
+                text: format!("{}={x}", v.set),
+            })
+            .collect();
+        let mut flat = self.flat.clone();
+        flat.apply_sets(&sets)?;
+        let opts = LoadOptions {
+            seed: Some(seed),
+            ..self.opts.clone()
+        };
+        Ok((seed, varied, build_with(flat, registry, &opts)?))
+    }
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -161,40 +213,68 @@ pub fn read_meta(dir: &Path) -> Result<Option<Meta>, Error> {
     }
 }
 
-/// Runs one run of the campaign, in this thread.
-pub fn run_one(c: &Campaign, registry: &Registry, index: usize, extra_sets: &[String]) -> Result<Row, Error> {
+/// The message of a panic's payload.
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".into())
+}
+
+/// Runs run `index` of the campaign, in this thread. A run whose drawn values are
+/// refused, that stops on an error or that panics still gives a row: its `stop` says
+/// which (`refused`, `error`) and `reason` why.
+pub fn run_one(c: &Campaign, registry: &Registry, prepared: &Prepared, index: usize) -> Row {
     let seed = run_seed(c.seed, index);
-    let varied: Vec<String> = c.vary.iter().map(|v| draw(c.seed, index, v)).collect();
-    let mut sets: Vec<String> = c
-        .vary
-        .iter()
-        .zip(&varied)
-        .map(|(v, x)| format!("{}={x}", v.set))
-        .collect();
-    sets.extend(extra_sets.iter().cloned());
-    let model = load(&c.graph, registry, &LoadOptions { seed: Some(seed), sets })?;
-    let mut sim = Simulation::new(model);
-    let out = sim.run(&mut NoObserver);
-    let (stop, reason) = match &out.reason {
-        StopReason::Time => ("time", out.reason.to_string()),
-        StopReason::Signal(_) => ("signal", out.reason.to_string()),
-        StopReason::Error(e) => ("error", e.clone()),
-    };
-    let mut results = BTreeMap::new();
-    for (path, reports) in sim.reports() {
-        for (k, v) in reports {
-            results.insert(format!("{path}.{k}"), v);
+    let attempt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<Row, (Vec<String>, Error)> {
+        let (seed, varied, model) = prepared
+            .model(c, registry, index)
+            .map_err(|e| (c.vary.iter().map(|v| draw(c.seed, index, v)).collect(), e))?;
+        let mut sim = Simulation::new(model);
+        let out = sim.run(&mut NoObserver);
+        let (stop, reason) = match &out.reason {
+            StopReason::Time => ("time", out.reason.to_string()),
+            StopReason::Signal(_) => ("signal", out.reason.to_string()),
+            StopReason::Error(e) => ("error", e.clone()),
+        };
+        let mut results = BTreeMap::new();
+        for (path, reports) in sim.reports() {
+            for (k, v) in reports {
+                results.insert(format!("{path}.{k}"), v);
+            }
         }
+        Ok(Row {
+            run: index,
+            seed,
+            varied,
+            stop: stop.into(),
+            stop_time_s: out.stop_time.as_secs_f64(),
+            reason,
+            results,
+        })
+    }));
+    let varied = || c.vary.iter().map(|v| draw(c.seed, index, v)).collect();
+    match attempt {
+        Ok(Ok(row)) => row,
+        Ok(Err((varied, e))) => Row {
+            run: index,
+            seed,
+            varied,
+            stop: "refused".into(),
+            stop_time_s: 0.0,
+            reason: e.to_string(),
+            results: BTreeMap::new(),
+        },
+        Err(p) => Row {
+            run: index,
+            seed,
+            varied: varied(),
+            stop: "error".into(),
+            stop_time_s: 0.0,
+            reason: format!("panicked: {}", panic_message(p.as_ref())),
+            results: BTreeMap::new(),
+        },
     }
-    Ok(Row {
-        run: index,
-        seed,
-        varied,
-        stop: stop.into(),
-        stop_time_s: out.stop_time.as_secs_f64(),
-        reason,
-        results,
-    })
 }
 
 /// What [`run`] did.
@@ -217,10 +297,11 @@ pub fn run(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Ran, Error> {
     std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
-    let meta = meta_of(c, registry, opts)?;
+    let prepared = Prepared::new(c, registry, opts)?;
+    let meta = prepared.meta.clone();
     let meta_path = opts.out.join("meta.json");
     match read_meta(&opts.out)? {
-        Some(old) if old != meta => {
+        Some(old) if !old.same_campaign(&meta) => {
             return Err(Error::invalid(
                 None,
                 format!(
@@ -275,43 +356,32 @@ pub fn run(
         .open(&rows_path)
         .map_err(io(&rows_path))?;
     let next = AtomicUsize::new(0);
-    let (tx, rx) = mpsc::channel::<Result<Row, Error>>();
+    let (tx, rx) = mpsc::channel::<Row>();
     let threads = opts.threads.max(1).min(todo.len().max(1));
     let mut first_error = None;
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, todo) = (&next, &todo);
+            let (next, todo, prepared) = (&next, &todo, &prepared);
             s.spawn(move || {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&i) = todo.get(k) else { break };
-                    let r = run_one(c, registry, i, &opts.extra_sets);
-                    let failed = r.is_err();
-                    if tx.send(r).is_err() || failed {
-                        // A graph that does not load fails every run: stop taking more.
-                        next.store(todo.len(), Ordering::Relaxed);
+                    if tx.send(run_one(c, registry, prepared, i)).is_err() {
                         break;
                     }
                 }
             });
         }
         drop(tx);
-        for r in rx {
-            match r {
-                Ok(row) => {
-                    let line = serde_json::to_string(&row).unwrap_or_default() + "\n";
-                    if let Err(e) = file.write_all(line.as_bytes()).and_then(|_| file.flush()) {
-                        first_error.get_or_insert(io(&rows_path)(e));
-                        next.store(todo.len(), Ordering::Relaxed);
-                    }
-                    rows.push(row);
-                    progress(rows.len(), total);
-                }
-                Err(e) => {
-                    first_error.get_or_insert(e);
-                }
+        for row in rx {
+            let line = serde_json::to_string(&row).unwrap_or_default() + "\n";
+            if let Err(e) = file.write_all(line.as_bytes()).and_then(|_| file.flush()) {
+                first_error.get_or_insert(io(&rows_path)(e));
+                next.store(todo.len(), Ordering::Relaxed);
             }
+            rows.push(row);
+            progress(rows.len(), total);
         }
     });
     if let Some(e) = first_error {

@@ -12,9 +12,12 @@
 //! path; a connection into an input that is not feedthrough adds no ordering. A
 //! cycle of feedthrough connections is an algebraic loop and is refused, port by port.
 
-use super::flatten::{Flat, PortRef, SetArg, Sources, flatten};
+use super::def::GraphDef;
+use super::file::{RecordSpec, StopSpec};
+use super::flatten::{Flat, FlattenOptions, PortRef, SetArg, Sources, flatten, read_graph};
+use super::loader::{FileLoader, Loader, MemoryLoader};
 use super::source::Loc;
-use crate::component::{Builder, Component, Declaration, InputMap};
+use crate::component::{Builder, Component, Declaration, EXTERNAL, InputMap};
 use crate::error::Error;
 use crate::registry::{KindError, Registry, closest, did_you_mean};
 use crate::time::{Rate, Time, fit_rate, period_ns_of_hz};
@@ -22,15 +25,77 @@ use crate::value::{Unit, Value, ValueType};
 use petgraph::graph::{DiGraph, NodeIndex};
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-/// How to load a graph: overrides from the command line.
-#[derive(Clone, Debug, Default)]
+/// What stops a run of the model.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum StopChoice {
+    /// The graph's own `stop`, which it must have (a graph run on its own).
+    #[default]
+    Required,
+    /// The graph's own `stop` if it has one (a model driven from outside).
+    FromGraph,
+    /// No stop: the driver decides when to end.
+    None,
+    /// This stop instead of the graph's (`when` names full signal names).
+    Given(StopSpec),
+}
+
+/// How to load a graph: what the caller supplies or replaces.
+#[derive(Clone, Default)]
 pub struct LoadOptions {
     /// Replaces the graph's master seed.
     pub seed: Option<u64>,
     /// `component.parameter=value` overrides, applied last.
     pub sets: Vec<String>,
+    /// Replaces the graph's base rate (required when the graph has none).
+    pub base_rate_hz: Option<f64>,
+    /// The base step exactly, in nanoseconds (wins over `base_rate_hz`): a replay
+    /// takes the recorded run's.
+    pub base_step_ns: Option<u64>,
+    pub stop: StopChoice,
+    /// A path to put the whole graph under, e.g. `uav`: leaves are named, and draw
+    /// their random streams, as inside a parent that names the graph `uav`.
+    pub prefix: Option<String>,
+    /// Record groups instead of the graph's own.
+    pub record: Option<Vec<RecordSpec>>,
+    /// Every input left unconnected becomes an external input named `path.port`
+    /// (the bench [`crate::harness::Harness`]).
+    pub expose_open_inputs: bool,
+    /// Where files are read from; the file system when `None`.
+    pub loader: Option<Arc<dyn Loader>>,
+}
+
+impl std::fmt::Debug for LoadOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LoadOptions")
+            .field("seed", &self.seed)
+            .field("sets", &self.sets)
+            .field("base_rate_hz", &self.base_rate_hz)
+            .field("base_step_ns", &self.base_step_ns)
+            .field("stop", &self.stop)
+            .field("prefix", &self.prefix)
+            .field("record", &self.record)
+            .field("expose_open_inputs", &self.expose_open_inputs)
+            .field("loader", &self.loader.as_ref().map(|_| "…"))
+            .finish()
+    }
+}
+
+impl LoadOptions {
+    /// Options with a seed and `--set` overrides, everything else as the graph says.
+    pub fn with_sets(seed: Option<u64>, sets: Vec<String>) -> LoadOptions {
+        LoadOptions {
+            seed,
+            sets,
+            ..LoadOptions::default()
+        }
+    }
+
+    fn loader(&self) -> Arc<dyn Loader> {
+        self.loader.clone().unwrap_or_else(|| Arc::new(FileLoader))
+    }
 }
 
 /// One instantiated component.
@@ -46,6 +111,9 @@ pub struct Block {
     pub loc: Loc,
     /// The merged parameter text it was built from.
     pub params: String,
+    /// Overrides that reached it from outside the graph that declares it (see
+    /// [`super::flatten::Leaf::inherited`]).
+    pub inherited: Vec<(String, String)>,
 }
 
 /// One output port's slot in the signal store.
@@ -75,6 +143,35 @@ pub struct RecordGroup {
     pub signals: Vec<usize>,
 }
 
+/// An input of the model that its driver sets ([`crate::exec::Simulation::set_input`]).
+#[derive(Clone, Debug)]
+pub struct ExternalInput {
+    /// The exposed name, e.g. `wind`.
+    pub name: String,
+    pub ty: ValueType,
+    pub unit: Unit,
+    /// Its slot in the signal store.
+    pub slot: usize,
+    /// The leaf inputs it feeds: (block, input).
+    pub consumers: Vec<(usize, usize)>,
+}
+
+/// An output of the model its driver reads.
+#[derive(Clone, Debug)]
+pub struct ExternalOutput {
+    /// The exposed name, e.g. `position`.
+    pub name: String,
+    /// The signal it shows.
+    pub signal: usize,
+}
+
+/// A file a kind loaded while building (an FMU, a table): part of the fingerprint.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExternalFile {
+    pub path: PathBuf,
+    pub sha256: String,
+}
+
 /// A built graph, ready to run.
 pub struct Model {
     pub name: String,
@@ -87,14 +184,19 @@ pub struct Model {
     pub blocks: Vec<Block>,
     /// The output pass: block indices in feedthrough order.
     pub order: Vec<usize>,
-    /// Output slots first (one per output port), then constant slots of open inputs.
+    /// Output slots first (one per output port), then external inputs, then constant
+    /// slots of inputs left open.
     pub initial: Vec<Value>,
     pub signals: Vec<SignalInfo>,
     pub wires: Vec<Wire>,
     pub record: Vec<RecordGroup>,
+    pub inputs: Vec<ExternalInput>,
+    pub outputs: Vec<ExternalOutput>,
+    pub files: Vec<ExternalFile>,
     pub sources: Sources,
     /// SHA-256 over the base step and every block's path, kind, rate, parameters and
-    /// ports: what a saved state must match to be restored here.
+    /// ports, the wiring, the external ports and the files kinds loaded: what a saved
+    /// state must match to be restored here.
     pub fingerprint: String,
 }
 
@@ -106,31 +208,112 @@ impl Model {
 
     /// Index of signal `path.port`.
     pub fn signal(&self, name: &str) -> Option<usize> {
-        self.signals.iter().position(|s| s.name == name)
+        // Signals are in block (path) order, then port order: find the block, then the port.
+        let (path, port) = name.rsplit_once('.')?;
+        let b = self.block(path)?;
+        let j = self.blocks[b].decl.output_index(port)?;
+        Some(self.blocks[b].out_start + j)
+    }
+
+    /// Index of the external input `name`.
+    pub fn input(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|i| i.name == name)
+    }
+
+    /// Index of the external output `name`.
+    pub fn output(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|o| o.name == name)
+    }
+
+    /// Every file the model was read from (graphs, parameter files) and every file its
+    /// kinds loaded, in memory: load the same graph again from it without touching
+    /// the file system (a campaign's runs).
+    pub fn memory_loader(&self, loader: &dyn Loader) -> Result<MemoryLoader, Error> {
+        let mut m = MemoryLoader::new();
+        for f in &self.sources.files {
+            m.insert(&f.path, f.text.as_bytes().to_vec());
+        }
+        for f in &self.files {
+            let bytes = loader
+                .read(&f.path, super::loader::MAX_DATA_BYTES)
+                .map_err(|e| super::flatten::read_error(&f.path, e, None))?;
+            m.insert(&f.path, bytes);
+        }
+        Ok(m)
     }
 }
 
 /// Reads, flattens and builds the graph at `path`.
 pub fn load(path: &Path, registry: &Registry, opts: &LoadOptions) -> Result<Model, Error> {
-    let sets: Vec<SetArg> = opts.sets.iter().map(|s| SetArg { text: s.clone() }).collect();
-    let defaults = |kind: &str| registry.get(kind).map(|k| k.default_params());
-    let mut flat = flatten(path, &sets, &defaults)?;
-    if let Some(s) = opts.seed {
-        flat.seed = s;
-    }
-    build(flat, registry)
+    let flat = load_flat(path, registry, opts)?;
+    build_with(flat, registry, opts)
 }
 
-/// Builds a flattened graph.
+/// Reads and flattens the graph at `path` (what a campaign keeps and reuses).
+pub fn load_flat(path: &Path, registry: &Registry, opts: &LoadOptions) -> Result<Flat, Error> {
+    let loader = opts.loader();
+    let mut sources = Sources::default();
+    let def = read_graph(path, loader.as_ref(), &mut sources)?;
+    flatten_with(&def, sources, registry, opts)
+}
+
+/// Builds a model from a graph defined in code (or read elsewhere).
+pub fn load_def(def: &GraphDef, registry: &Registry, opts: &LoadOptions) -> Result<Model, Error> {
+    let flat = flatten_with(def, Sources::default(), registry, opts)?;
+    build_with(flat, registry, opts)
+}
+
+fn flatten_with(def: &GraphDef, sources: Sources, registry: &Registry, opts: &LoadOptions) -> Result<Flat, Error> {
+    let sets: Vec<SetArg> = opts.sets.iter().map(|s| SetArg { text: s.clone() }).collect();
+    let defaults = |kind: &str| registry.get(kind).map(|k| k.default_params());
+    let loader = opts.loader();
+    flatten(
+        def,
+        sources,
+        &FlattenOptions {
+            sets: &sets,
+            defaults: &defaults,
+            loader: loader.as_ref(),
+            prefix: opts.prefix.as_deref(),
+        },
+    )
+}
+
+/// Builds a flattened graph as the graph itself says (base rate, stop, seed).
 pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
-    let top_loc = Loc::whole(flat.sources.files[0].display_path());
-    let base_ns = period_ns_of_hz(flat.base_rate_hz).map_err(|e| Error::BadRate {
-        loc: top_loc.clone(),
-        component: "(graph)".into(),
-        message: format!("base_rate_hz: {e}"),
-    })?;
+    build_with(flat, registry, &LoadOptions::default())
+}
+
+/// Builds a flattened graph with the caller's base rate, stop, seed and record.
+pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result<Model, Error> {
+    let top_loc = Loc::whole(flat.place.clone());
+    let base_ns = match (opts.base_step_ns, opts.base_rate_hz.or(flat.base_rate_hz)) {
+        (Some(ns), _) if ns > 0 => ns,
+        (Some(_), _) => {
+            return Err(Error::BadRate {
+                loc: top_loc,
+                component: "(graph)".into(),
+                message: "the base step must be at least 1 ns".into(),
+            });
+        }
+        (None, Some(hz)) => period_ns_of_hz(hz).map_err(|e| Error::BadRate {
+            loc: top_loc.clone(),
+            component: "(graph)".into(),
+            message: format!("base_rate_hz: {e}"),
+        })?,
+        (None, None) => {
+            return Err(Error::invalid(
+                Some(top_loc),
+                "the graph has no `base_rate_hz`; add e.g. `base_rate_hz: 1000` (a model driven from outside may be given one instead)",
+            ));
+        }
+    };
+    let base_hz = crate::time::NANOS_PER_SEC as f64 / base_ns as f64;
+    let seed = opts.seed.or(flat.seed).unwrap_or(0);
+    let loader = opts.loader();
 
     // 1. Instantiate every leaf.
+    let mut files = Vec::new();
     let mut blocks = Vec::with_capacity(flat.leaves.len());
     let mut initial = Vec::new();
     let mut signals = Vec::new();
@@ -144,13 +327,14 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         let hz = leaf
             .rate_hz
             .or_else(|| factory.default_rate_hz(&leaf.params.text))
-            .unwrap_or(flat.base_rate_hz);
+            .unwrap_or(base_hz);
         let rate = fit_rate(hz, base_ns).map_err(|e| Error::BadRate {
             loc: leaf.loc.clone(),
             component: leaf.path.clone(),
             message: e.to_string(),
         })?;
-        let mut b = Builder::new(&leaf.path, rate, flat.seed, leaf.index, &leaf.base_dir);
+        let mut b = Builder::new(&leaf.path, rate, seed, leaf.index, &leaf.base_dir);
+        b.set_loader(loader.clone());
         let comp = factory.build(&leaf.params.text, &mut b).map_err(|e| match e {
             KindError::Params(e) => {
                 let off = leaf.params.offset_of(e.span.start.line, e.span.start.col);
@@ -210,7 +394,8 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
                 message: m,
             },
         })?;
-        let (decl, problems) = b.finish();
+        let (decl, problems, read) = b.finish_with_files();
+        files.extend(read);
         if !problems.is_empty() {
             return Err(Error::BadParameter {
                 loc: leaf.loc.clone(),
@@ -245,6 +430,7 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
             out_start,
             loc: leaf.loc.clone(),
             params: leaf.params.text.clone(),
+            inherited: leaf.inherited.clone(),
         });
     }
     let paths: Vec<String> = blocks.iter().map(|b: &Block| b.path.clone()).collect();
@@ -323,7 +509,108 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         blocks[tb].inputs.producer[inp] = fb as u32;
     }
 
-    // 3. Inputs left open: a default becomes a constant slot; no default is an error.
+    // 3. External inputs: the top graph's exposed inputs (and, on a bench, every input
+    // left open) get a slot of their own, which the driver sets.
+    let mut inputs: Vec<ExternalInput> = Vec::new();
+    let mut ext_locs = Vec::new();
+    for ex in &flat.inputs {
+        let mut consumers = Vec::new();
+        for port in &ex.ports {
+            let what = format!("exposed input `{}` -> {port}", ex.name);
+            let b = block_of(&port.path).ok_or_else(|| Error::UnknownName {
+                loc: Some(ex.loc.clone()),
+                message: format!("{what}: no component `{}`", port.path),
+            })?;
+            let decl = &blocks[b].decl;
+            let i = decl.input_index(&port.port).ok_or_else(|| Error::UnknownName {
+                loc: Some(ex.loc.clone()),
+                message: format!(
+                    "{what}: component {} has no input `{}`{}",
+                    port.path,
+                    port.port,
+                    port_hint(&port.port, decl.inputs.iter().map(|p| p.port.name.as_str()), "inputs")
+                ),
+            })?;
+            if let Some(first) = first_source.insert((b, i), format!("exposed input `{}`", ex.name)) {
+                return Err(Error::InputConnectedTwice {
+                    loc: ex.loc.clone(),
+                    input: port.to_string(),
+                    first,
+                    second: format!("exposed input `{}`", ex.name),
+                });
+            }
+            consumers.push((b, i));
+        }
+        let Some(&(b0, i0)) = consumers.first() else {
+            return Err(Error::invalid(
+                Some(ex.loc.clone()),
+                format!("exposed input `{}` feeds no input; list at least one", ex.name),
+            ));
+        };
+        let ty = blocks[b0].decl.inputs[i0].port.ty.clone();
+        for &(b, i) in &consumers[1..] {
+            let other = &blocks[b].decl.inputs[i].port.ty;
+            if *other != ty {
+                return Err(Error::TypeMismatch {
+                    loc: ex.loc.clone(),
+                    connection: format!(
+                        "exposed input `{}` -> {}.{} and {}.{}",
+                        ex.name,
+                        blocks[b0].path,
+                        blocks[b0].decl.inputs[i0].port.name,
+                        blocks[b].path,
+                        blocks[b].decl.inputs[i].port.name
+                    ),
+                    from: ty.to_string(),
+                    to: other.to_string(),
+                });
+            }
+        }
+        inputs.push(ExternalInput {
+            name: ex.name.clone(),
+            ty,
+            unit: Unit::dimensionless(),
+            slot: 0,
+            consumers,
+        });
+        ext_locs.push(ex.loc.clone());
+    }
+    if opts.expose_open_inputs {
+        for (bi, b) in blocks.iter().enumerate() {
+            for (i, spec) in b.decl.inputs.iter().enumerate() {
+                if b.inputs.signal[i] == u32::MAX && !first_source.contains_key(&(bi, i)) {
+                    inputs.push(ExternalInput {
+                        name: format!("{}.{}", b.path, spec.port.name),
+                        ty: spec.port.ty.clone(),
+                        unit: Unit::dimensionless(),
+                        slot: 0,
+                        consumers: vec![(bi, i)],
+                    });
+                    ext_locs.push(b.loc.clone());
+                }
+            }
+        }
+    }
+    for ext in &mut inputs {
+        ext.slot = initial.len();
+        let (b0, i0) = ext.consumers[0];
+        // The first consumer's default, if any, is the value before the driver sets one.
+        let start = blocks[b0].decl.inputs[i0]
+            .default
+            .clone()
+            .unwrap_or_else(|| ext.ty.zero());
+        initial.push(if ext.ty == ValueType::Any {
+            Value::F64(0.0)
+        } else {
+            start
+        });
+        for &(b, i) in &ext.consumers {
+            blocks[b].inputs.signal[i] = ext.slot as u32;
+            blocks[b].inputs.producer[i] = EXTERNAL;
+        }
+    }
+
+    // 4. Inputs left open: a default becomes a constant slot; no default is an error.
     for b in &mut blocks {
         for (i, spec) in b.decl.inputs.iter().enumerate() {
             if b.inputs.signal[i] != u32::MAX {
@@ -346,10 +633,20 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         }
     }
 
-    // 4. Units, binding `$` variables to what they are connected to.
-    infer_units(&mut blocks, &mut signals, &wires, &wire_conn)?;
+    // 5. Units, binding `$` variables to what they are connected to.
+    // On a bench (every input open), units that follow the wiring stay unbound.
+    let lenient = opts.expose_open_inputs;
+    infer_units(
+        &mut blocks,
+        &mut signals,
+        &wires,
+        &wire_conn,
+        &mut inputs,
+        &ext_locs,
+        lenient,
+    )?;
 
-    // 5. A packet consumer must run at every step of its producer, or it would drop packets.
+    // 6. A packet consumer must run at every step of its producer, or it would drop packets.
     for (w, c) in wires.iter().zip(&wire_conn) {
         let from = &blocks[signals[w.signal].block];
         let to = &blocks[w.to_block];
@@ -368,11 +665,62 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         }
     }
 
-    // 6. Feedthrough loops and the output order.
+    // 7. Feedthrough loops and the output order.
     let order = schedule(&blocks, &signals, &wires)?;
 
-    // 7. Stop signals.
-    let stop_time = match flat.stop.time_s {
+    // 8. External outputs.
+    let mut outputs = Vec::new();
+    for ex in &flat.outputs {
+        let port = &ex.ports[0];
+        let name = port.to_string();
+        let signal = signal_index(&blocks, &name).ok_or_else(|| Error::UnknownName {
+            loc: Some(ex.loc.clone()),
+            message: format!(
+                "exposed output `{}`: no output `{name}`{}",
+                ex.name,
+                did_you_mean(&closest(&name, signals.iter().map(|s| s.name.as_str())))
+            ),
+        })?;
+        outputs.push(ExternalOutput {
+            name: ex.name.clone(),
+            signal,
+        });
+    }
+
+    // 9. Stop: the graph's, or the caller's.
+    let (stop, stop_refs): (StopSpec, Vec<(String, Loc)>) = match &opts.stop {
+        StopChoice::Required => {
+            let stop = flat.stop.clone().ok_or_else(|| {
+                Error::invalid(
+                    Some(top_loc.clone()),
+                    "the graph has no `stop`; add e.g. `stop: (time_s: 60.0)` or `stop: (when: [\"net.impact\"])`",
+                )
+            })?;
+            if stop.time_s.is_none() && stop.when.is_empty() {
+                return Err(Error::invalid(
+                    Some(top_loc.clone()),
+                    "`stop` needs a `time_s`, a `when` list, or both",
+                ));
+            }
+            let refs = flat.stop_when.iter().map(|(r, l)| (r.to_string(), l.clone())).collect();
+            (stop, refs)
+        }
+        StopChoice::FromGraph => {
+            let stop = flat.stop.clone().unwrap_or_default();
+            let refs = flat.stop_when.iter().map(|(r, l)| (r.to_string(), l.clone())).collect();
+            (stop, refs)
+        }
+        StopChoice::None => (StopSpec::default(), Vec::new()),
+        StopChoice::Given(s) => {
+            let refs = s
+                .when
+                .iter()
+                .map(|w| (w.clone(), Loc::whole("the stop given to the model")))
+                .collect();
+            (s.clone(), refs)
+        }
+    };
+    let stop_time = match stop.time_s {
         Some(t) => Some(Time::from_secs_f64(t).ok_or_else(|| {
             Error::invalid(
                 Some(top_loc.clone()),
@@ -382,18 +730,15 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         None => None,
     };
     let mut stop_when = Vec::new();
-    for (r, loc) in &flat.stop_when {
-        let name = r.to_string();
-        let s = signals
-            .iter()
-            .position(|s| s.name == name)
-            .ok_or_else(|| Error::UnknownName {
-                loc: Some(loc.clone()),
-                message: format!(
-                    "stop when `{name}`: no such output{}",
-                    did_you_mean(&closest(&name, signals.iter().map(|s| s.name.as_str())))
-                ),
-            })?;
+    for (name, loc) in &stop_refs {
+        let name = name.clone();
+        let s = signal_index(&blocks, &name).ok_or_else(|| Error::UnknownName {
+            loc: Some(loc.clone()),
+            message: format!(
+                "stop when `{name}`: no such output{}",
+                did_you_mean(&closest(&name, signals.iter().map(|s| s.name.as_str())))
+            ),
+        })?;
         if signals[s].ty != ValueType::Bool {
             return Err(Error::invalid(
                 Some(loc.clone()),
@@ -406,10 +751,17 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         stop_when.push((s, name));
     }
 
-    // 8. Record groups.
+    // 10. Record groups.
+    let record_specs: Vec<(RecordSpec, Loc)> = match &opts.record {
+        Some(r) => r
+            .iter()
+            .map(|s| (s.clone(), Loc::whole("the record given to the model")))
+            .collect(),
+        None => flat.record.clone(),
+    };
     let mut record = Vec::new();
-    for (spec, loc) in &flat.record {
-        let hz = spec.rate_hz.unwrap_or(flat.base_rate_hz);
+    for (spec, loc) in &record_specs {
+        let hz = spec.rate_hz.unwrap_or(base_hz);
         let rate = fit_rate(hz, base_ns).map_err(|e| Error::BadRate {
             loc: loc.clone(),
             component: "(record)".into(),
@@ -437,11 +789,11 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         });
     }
 
-    let fingerprint = fingerprint(base_ns, &blocks, &wires);
+    let fingerprint = fingerprint(base_ns, &blocks, &wires, &inputs, &outputs, &signals, &files);
     Ok(Model {
         fingerprint,
         name: flat.name,
-        seed: flat.seed,
+        seed,
         base_ns,
         stop_time,
         stop_when,
@@ -451,11 +803,30 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
         signals,
         wires,
         record,
+        inputs,
+        outputs,
+        files,
         sources: flat.sources,
     })
 }
 
-fn fingerprint(base_ns: u64, blocks: &[Block], wires: &[Wire]) -> String {
+/// Index of signal `path.port` among the blocks' outputs.
+fn signal_index(blocks: &[Block], name: &str) -> Option<usize> {
+    let (path, port) = name.rsplit_once('.')?;
+    let b = blocks.binary_search_by(|b| b.path.as_str().cmp(path)).ok()?;
+    let j = blocks[b].decl.output_index(port)?;
+    Some(blocks[b].out_start + j)
+}
+
+fn fingerprint(
+    base_ns: u64,
+    blocks: &[Block],
+    wires: &[Wire],
+    inputs: &[ExternalInput],
+    outputs: &[ExternalOutput],
+    signals: &[SignalInfo],
+    files: &[ExternalFile],
+) -> String {
     use sha2::{Digest, Sha256};
     let mut h = Sha256::new();
     h.update(base_ns.to_le_bytes());
@@ -471,6 +842,15 @@ fn fingerprint(base_ns: u64, blocks: &[Block], wires: &[Wire]) -> String {
     }
     for w in wires {
         h.update(format!("{}>{}.{};", w.signal, w.to_block, w.to_input).as_bytes());
+    }
+    for i in inputs {
+        h.update(format!("in {}:{}:{}>{:?};", i.name, i.ty, i.unit, i.consumers).as_bytes());
+    }
+    for o in outputs {
+        h.update(format!("out {}<{};", o.name, signals[o.signal].name).as_bytes());
+    }
+    for f in files {
+        h.update(format!("file {}:{};", f.path.display(), f.sha256).as_bytes());
     }
     crate::state::hex(&h.finalize())
 }
@@ -511,54 +891,110 @@ fn port_hint<'a>(port: &str, names: impl Iterator<Item = &'a str> + Clone, what:
     }
 }
 
-/// Binds unit variables by propagation along connections until nothing changes.
+/// One end of a connection, for unit inference: whose unit variables it uses (a
+/// block, or external input `k` as owner `blocks.len() + k`) and its declared unit.
+struct UnitEnd {
+    owner: usize,
+    unit: Unit,
+}
+
+/// A connection between two units: a wire, or an external input to one consumer.
+struct UnitEdge<'a> {
+    from: UnitEnd,
+    to: UnitEnd,
+    /// The consumer accepts any type (and so any unit).
+    any: bool,
+    loc: &'a Loc,
+    text: String,
+}
+
+/// Binds unit variables by propagation along connections until nothing changes,
+/// checking every connection whose two units are known.
 fn infer_units(
     blocks: &mut [Block],
     signals: &mut [SignalInfo],
     wires: &[Wire],
     conns: &[&super::flatten::Conn],
+    inputs: &mut [ExternalInput],
+    ext_locs: &[Loc],
+    lenient: bool,
 ) -> Result<(), Error> {
+    let nb = blocks.len();
+    let mut edges = Vec::new();
+    for (w, c) in wires.iter().zip(conns) {
+        let s = &signals[w.signal];
+        let to = &blocks[w.to_block].decl.inputs[w.to_input].port;
+        edges.push(UnitEdge {
+            from: UnitEnd {
+                owner: s.block,
+                unit: blocks[s.block].decl.outputs[s.port].unit.clone(),
+            },
+            to: UnitEnd {
+                owner: w.to_block,
+                unit: to.unit.clone(),
+            },
+            any: to.ty == ValueType::Any,
+            loc: &c.loc,
+            text: c.text.clone(),
+        });
+    }
+    // An external input is a producer whose unit is a variable of its own, `$ext`.
+    let ext_var = Unit::parse("$ext").unwrap_or_else(|_| unreachable!("`$ext` is a variable"));
+    for (k, ext) in inputs.iter().enumerate() {
+        for &(b, i) in &ext.consumers {
+            let to = &blocks[b].decl.inputs[i].port;
+            edges.push(UnitEdge {
+                from: UnitEnd {
+                    owner: nb + k,
+                    unit: ext_var.clone(),
+                },
+                to: UnitEnd {
+                    owner: b,
+                    unit: to.unit.clone(),
+                },
+                any: to.ty == ValueType::Any,
+                loc: &ext_locs[k],
+                text: format!("exposed input `{}` -> {}.{}", ext.name, blocks[b].path, to.name),
+            });
+        }
+    }
     let mut bound: BTreeMap<(usize, String), Unit> = BTreeMap::new();
-    let eff = |bound: &BTreeMap<(usize, String), Unit>, block: usize, u: &Unit| -> Option<Unit> {
-        match u.variable() {
-            Some(v) => bound.get(&(block, v.to_string())).cloned(),
-            None => Some(u.clone()),
+    let eff = |bound: &BTreeMap<(usize, String), Unit>, e: &UnitEnd| -> Option<Unit> {
+        match e.unit.variable() {
+            Some(v) => bound.get(&(e.owner, v.to_string())).cloned(),
+            None => Some(e.unit.clone()),
         }
     };
     loop {
         let mut changed = false;
-        for (w, c) in wires.iter().zip(conns) {
-            let s = &signals[w.signal];
-            let from_u = &blocks[s.block].decl.outputs[s.port].unit;
-            let to_u = &blocks[w.to_block].decl.inputs[w.to_input].port.unit;
-            let (fe, te) = (eff(&bound, s.block, from_u), eff(&bound, w.to_block, to_u));
-            match (fe, te) {
+        for e in &edges {
+            match (eff(&bound, &e.from), eff(&bound, &e.to)) {
                 (Some(a), Some(b)) => {
-                    if blocks[w.to_block].decl.inputs[w.to_input].port.ty != ValueType::Any
+                    if !e.any
                         && let Some(why) = a.mismatch(&b)
                     {
                         return Err(Error::UnitMismatch {
-                            loc: c.loc.clone(),
-                            connection: c.text.clone(),
+                            loc: e.loc.clone(),
+                            connection: e.text.clone(),
                             from: a.to_string(),
                             to: b.to_string(),
                             hint: format!("; {why}"),
                         });
                     }
                 }
-                (Some(a), None) => {
-                    if let Some(v) = to_u.variable() {
-                        bound.insert((w.to_block, v.to_string()), a);
+                (Some(a), None) if !e.any => {
+                    if let Some(v) = e.to.unit.variable() {
+                        bound.insert((e.to.owner, v.to_string()), a);
                         changed = true;
                     }
                 }
-                (None, Some(b)) => {
-                    if let Some(v) = from_u.variable() {
-                        bound.insert((s.block, v.to_string()), b);
+                (None, Some(b)) if !e.any => {
+                    if let Some(v) = e.from.unit.variable() {
+                        bound.insert((e.from.owner, v.to_string()), b);
                         changed = true;
                     }
                 }
-                (None, None) => {}
+                _ => {}
             }
         }
         if !changed {
@@ -579,6 +1015,7 @@ fn infer_units(
                         p.unit = u.clone();
                         signals[b.out_start + j].unit = u.clone();
                     }
+                    None if lenient => {}
                     None => {
                         return Err(Error::invalid(
                             Some(b.loc.clone()),
@@ -589,6 +1026,23 @@ fn infer_units(
                         ));
                     }
                 }
+            }
+        }
+    }
+    for (k, ext) in inputs.iter_mut().enumerate() {
+        let any = ext.ty == ValueType::Any;
+        match bound.get(&(nb + k, "ext".to_string())) {
+            Some(u) => ext.unit = u.clone(),
+            None if any => ext.unit = Unit::dimensionless(),
+            None if lenient => ext.unit = ext_var.clone(),
+            None => {
+                return Err(Error::invalid(
+                    Some(ext_locs[k].clone()),
+                    format!(
+                        "the unit of exposed input `{}` cannot be inferred: every input it feeds takes the unit of what it is wired to; give one of them a unit",
+                        ext.name
+                    ),
+                ));
             }
         }
     }

@@ -23,6 +23,12 @@
 //! Options may be written bare (`rate_hz: 100`, not `Some(100)`): files are read with
 //! RON's `implicit_some` extension.
 
+use super::def::{EntryDef, EntryWhat, GraphDef, GraphRef, Located, ParamSrc};
+use super::flatten::Sources;
+use super::params::Origin;
+use super::source::Loc;
+use crate::error::Error;
+use crate::registry::{closest, did_you_mean};
 use ron::value::RawValue;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -64,7 +70,7 @@ pub struct GraphFile<'a> {
     pub campaign: Option<crate::campaign::spec::CampaignSpec>,
 }
 
-#[derive(Debug, Deserialize, Clone, Default)]
+#[derive(Debug, Deserialize, Clone, Default, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StopSpec {
     #[serde(default)]
@@ -74,7 +80,7 @@ pub struct StopSpec {
     pub when: Vec<String>,
 }
 
-#[derive(Debug, Deserialize, Clone)]
+#[derive(Debug, Deserialize, Clone, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RecordSpec {
     /// Output names with wildcards, e.g. `"uav*/gps.*"`.
@@ -113,4 +119,159 @@ pub struct EntrySpec<'a> {
 /// RON options used for every graph and parameter file.
 pub fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Byte offset of `slice` within `text`, when it borrows from it.
+pub(crate) fn offset_in(text: &str, slice: &str) -> Option<usize> {
+    let base = text.as_ptr() as usize;
+    let p = slice.as_ptr() as usize;
+    (p >= base && p + slice.len() <= base + text.len()).then(|| p - base)
+}
+
+/// Parses source file `file_idx` of `sources` into a [`GraphDef`], every name located
+/// in the file.
+pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
+    let src = &sources.files[file_idx];
+    let text = src.text.as_str();
+    let file = ron_options().from_str::<GraphFile>(text).map_err(|e| {
+        let mut message = e.code.to_string();
+        if let ron::error::Error::NoSuchStructField { expected, found, .. } = &e.code {
+            message = format!(
+                "unknown field `{found}`{}",
+                did_you_mean(&closest(found, expected.iter().copied()))
+            );
+        }
+        Error::Syntax {
+            loc: Loc {
+                file: src.display_path(),
+                line: e.span.start.line,
+                col: e.span.start.col,
+            },
+            message,
+        }
+    })?;
+    let param = |raw: &RawValue| {
+        let t = raw.get_ron();
+        ParamSrc {
+            text: t.to_string(),
+            origin: Origin::File {
+                file: file_idx,
+                offset: offset_in(text, t).unwrap_or(0),
+            },
+        }
+    };
+    let mut components = Vec::with_capacity(file.components.len());
+    for e in &file.components {
+        let loc = src.find_quoted(&e.name, 0);
+        let what = match (&e.kind, &e.graph) {
+            (Some(kind), None) => EntryWhat::Kind {
+                kind: kind.clone(),
+                params_file: e.params_file.as_ref().map(|p| Located {
+                    value: p.clone(),
+                    loc: src.find_quoted(p, 0),
+                }),
+            },
+            (None, Some(graph)) => {
+                if e.rate_hz.is_some() || e.params_file.is_some() {
+                    return Err(Error::invalid(
+                        Some(loc),
+                        format!(
+                            "subgraph `{}`: `rate_hz` and `params_file` belong to its components; set them inside {graph}",
+                            e.name
+                        ),
+                    ));
+                }
+                EntryWhat::Graph(Located {
+                    value: GraphRef::File(graph.clone()),
+                    loc: src.find_quoted(graph, 0),
+                })
+            }
+            _ => {
+                return Err(Error::invalid(
+                    Some(loc),
+                    format!(
+                        "component `{}` needs exactly one of `kind` (a registered kind) and `graph` (a subgraph file)",
+                        e.name
+                    ),
+                ));
+            }
+        };
+        components.push(EntryDef {
+            name: e.name.clone(),
+            loc,
+            what,
+            rate_hz: e.rate_hz,
+            params: param(e.params),
+            count: e.count,
+            per_copy: e.per_copy.iter().map(|r| param(r)).collect(),
+        });
+    }
+    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+    let connections = file
+        .connections
+        .iter()
+        .map(|c| {
+            let nth = seen.entry(c.as_str()).or_insert(0);
+            let loc = src.find_quoted(c, *nth);
+            *nth += 1;
+            Located { value: c.clone(), loc }
+        })
+        .collect();
+    let record = file
+        .record
+        .iter()
+        .map(|r| Located {
+            value: r.clone(),
+            loc: src.find_quoted(r.signals.first().map_or("", String::as_str), 0),
+        })
+        .collect();
+    let inputs = file
+        .inputs
+        .iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                v.iter()
+                    .map(|t| Located {
+                        value: t.clone(),
+                        loc: src.find_quoted(t, 0),
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    let outputs = file
+        .outputs
+        .iter()
+        .map(|(k, t)| {
+            (
+                k.clone(),
+                Located {
+                    value: t.clone(),
+                    loc: src.find_quoted(t, 0),
+                },
+            )
+        })
+        .collect();
+    let stop_locs = file
+        .stop
+        .iter()
+        .flat_map(|s| s.when.iter().map(|w| src.find_quoted(w, 0)))
+        .collect();
+    Ok(GraphDef {
+        name: file.name.clone(),
+        description: file.description.clone(),
+        base_rate_hz: file.base_rate_hz,
+        seed: file.seed,
+        stop: file.stop.clone(),
+        stop_locs,
+        components,
+        connections,
+        record,
+        inputs,
+        outputs,
+        campaign: file.campaign.clone(),
+        base_dir: src.path.parent().map(std::path::Path::to_path_buf).unwrap_or_default(),
+        place: src.display_path(),
+    })
 }

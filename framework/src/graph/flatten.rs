@@ -1,16 +1,24 @@
-//! Flattening: read a graph file and its subgraphs into one list of leaf components
-//! and one list of leaf-to-leaf connections.
+//! Flattening: a graph and its subgraphs into one list of leaf components and one
+//! list of leaf-to-leaf connections.
 //!
-//! Order of work: read and parse the file → for each entry, expand replication
-//! (`count: N` gives `name1 … nameN`) → recurse into subgraphs (detecting files
-//! that include each other) → resolve every connection, through exposed ports, to
-//! leaf ports → assemble each leaf's parameter text from its layers (see
-//! [`crate::graph::params`]). Leaves come out sorted by path, connections in file
-//! order (outer file first).
+//! Order of work: for each entry of the [`GraphDef`], expand replication (`count: N`
+//! gives `name1 … nameN`) → recurse into subgraphs (read through the [`Loader`],
+//! detecting files that include each other) → resolve every connection, through
+//! exposed ports, to leaf ports → assemble each leaf's parameter text from its
+//! layers (see [`crate::graph::params`]) → resolve the top graph's own exposed ports,
+//! which become the model's external inputs and outputs. Leaves come out sorted by
+//! path, connections in file order (outer graph first).
+//!
+//! A `prefix` puts the whole graph under a path (`uav`): its leaves are
+//! `uav/airframe`, … exactly as inside a parent that names it `uav`, so that a part
+//! run alone draws the same random streams as in its parent.
 
-use super::file::{EntrySpec, GraphFile, RecordSpec, StopSpec, ron_options};
+use super::def::{EntryDef, EntryWhat, GraphDef, GraphRef, Located, ParamSrc};
+use super::file::{RecordSpec, StopSpec, read_def};
+use super::loader::{Loader, ReadError, normalise};
 use super::params::{self, Origin, Override, ParamText};
 use super::source::{Loc, SourceFile};
+use crate::campaign::spec::CampaignSpec;
 use crate::error::Error;
 use crate::registry::{closest, did_you_mean};
 use std::collections::BTreeMap;
@@ -32,6 +40,43 @@ impl Sources {
             Origin::Generated => Loc::whole("(generated parameters)"),
         }
     }
+
+    /// Reads `path` through `loader` and keeps it; `from` is where it was named.
+    pub fn read(&mut self, loader: &dyn Loader, path: &Path, from: Option<Loc>) -> Result<usize, Error> {
+        let path = normalise(path);
+        let text = loader.read_text(&path).map_err(|e| read_error(&path, e, from))?;
+        self.files.push(SourceFile::new(&path, text));
+        Ok(self.files.len() - 1)
+    }
+}
+
+/// A file that could not be read, as an [`Error`] at the place that named it.
+pub fn read_error(path: &Path, e: ReadError, from: Option<Loc>) -> Error {
+    let reason = match (&e, &from) {
+        (ReadError::NotFound, Some(_)) => format!("{e} (paths are relative to the file that names them)"),
+        _ => e.to_string(),
+    };
+    Error::MissingFile {
+        loc: from,
+        file: path.display().to_string(),
+        reason,
+    }
+}
+
+/// How a leaf's parameters were assembled: re-merged when a campaign adds overrides.
+#[derive(Debug, Clone)]
+pub struct Layers {
+    /// The kind's defaults (or `()` for an unknown kind).
+    pub base: String,
+    pub base_origin: Origin,
+    /// Every override on top, in the order applied.
+    pub overrides: Vec<Override>,
+}
+
+impl Layers {
+    fn merge(&self) -> Result<ParamText, (Origin, String)> {
+        params::merge(&self.base, &self.base_origin, &self.overrides)
+    }
 }
 
 /// A leaf component of the flattened graph.
@@ -42,11 +87,16 @@ pub struct Leaf {
     pub kind: String,
     pub rate_hz: Option<f64>,
     pub params: ParamText,
+    pub layers: Layers,
+    /// Overrides that reached it from outside the graph that declares it (enclosing
+    /// subgraphs' entries, `--set`), in the order applied: (`key`, RON value). The key
+    /// `rate_hz` is a rate. A replay applies them again to the part it re-simulates.
+    pub inherited: Vec<(String, String)>,
     /// Where the entry is declared.
     pub loc: Loc,
     /// Replica index (0-based) of the nearest replicated entry on its path.
     pub index: Option<usize>,
-    /// Folder of the file that declares it.
+    /// Folder of the graph that declares it.
     pub base_dir: PathBuf,
 }
 
@@ -73,18 +123,35 @@ pub struct Conn {
     pub loc: Loc,
 }
 
+/// An exposed port of the top graph: the leaf ports it feeds (an input) or shows
+/// (an output, one port).
+#[derive(Debug, Clone)]
+pub struct Exposed {
+    pub name: String,
+    pub ports: Vec<PortRef>,
+    pub loc: Loc,
+}
+
 /// The top-level graph, flattened.
 #[derive(Debug, Clone)]
 pub struct Flat {
     pub name: String,
-    pub base_rate_hz: f64,
-    pub seed: u64,
-    pub stop: StopSpec,
+    /// The graph's own settings, which the caller may replace ([`super::build::LoadOptions`]).
+    pub base_rate_hz: Option<f64>,
+    pub seed: Option<u64>,
+    pub stop: Option<StopSpec>,
     pub stop_when: Vec<(PortRef, Loc)>,
     pub record: Vec<(RecordSpec, Loc)>,
     pub leaves: Vec<Leaf>,
     pub conns: Vec<Conn>,
+    /// The top graph's exposed inputs: the model's external inputs.
+    pub inputs: Vec<Exposed>,
+    /// The top graph's exposed outputs.
+    pub outputs: Vec<Exposed>,
+    pub campaign: Option<CampaignSpec>,
     pub sources: Sources,
+    /// Where the top graph was written (a file, or "built in Rust").
+    pub place: String,
 }
 
 /// An override of parameters of the leaves matching `pattern` (a full path, `*` allowed).
@@ -109,53 +176,70 @@ enum Item {
 
 /// What one (sub)graph instance holds, for resolving names in it.
 struct Scope {
-    file: usize,
     items: BTreeMap<String, Item>,
-    exposed_in: BTreeMap<String, Vec<String>>,
-    exposed_out: BTreeMap<String, String>,
+    exposed_in: BTreeMap<String, Vec<Located<String>>>,
+    exposed_out: BTreeMap<String, Located<String>>,
 }
 
 /// The defaults of a kind by name (`None` for an unknown kind, refused later).
 pub type DefaultsOf<'r> = &'r dyn Fn(&str) -> Option<String>;
 
+/// What flattening needs besides the graph.
+pub struct FlattenOptions<'a> {
+    /// `--set` overrides, applied last.
+    pub sets: &'a [SetArg],
+    pub defaults: DefaultsOf<'a>,
+    pub loader: &'a dyn Loader,
+    /// A path to put the whole graph under (`uav`), or none.
+    pub prefix: Option<&'a str>,
+}
+
 struct Ctx<'s> {
     defaults: DefaultsOf<'s>,
-    sources: &'s mut Sources,
+    loader: &'s dyn Loader,
+    sources: Sources,
     leaves: Vec<Leaf>,
     conns: Vec<Conn>,
     used: Vec<bool>,
 }
 
-/// Reads `path` and everything it includes, applying `sets` last; each leaf's
-/// parameters start from `defaults(kind)`.
-pub fn flatten(path: &Path, sets: &[SetArg], defaults: DefaultsOf) -> Result<Flat, Error> {
-    let mut sources = Sources::default();
-    let top = read_source(&mut sources, path, None)?;
-    let text = sources.files[top].text.clone();
-    let file = parse(&sources.files[top], &text)?;
+/// Reads the graph file at `path` through `loader`.
+pub fn read_graph(path: &Path, loader: &dyn Loader, sources: &mut Sources) -> Result<GraphDef, Error> {
+    let idx = sources.read(loader, path, None).map_err(|e| match e {
+        // The top file: no place named it, so say just what failed.
+        Error::MissingFile { file, reason, .. } => Error::MissingFile {
+            loc: None,
+            file,
+            reason,
+        },
+        other => other,
+    })?;
+    read_def(sources, idx)
+}
 
+/// Flattens `def` and everything it includes, applying `opts.sets` last; each leaf's
+/// parameters start from `opts.defaults(kind)`. `sources` holds the files already
+/// read (the top file when `def` came from one).
+pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Result<Flat, Error> {
     let mut cli = Vec::new();
-    for (i, s) in sets.iter().enumerate() {
+    for (i, s) in opts.sets.iter().enumerate() {
         cli.push(parse_set(&s.text, i)?);
     }
     // Ids 0..sets.len() are the `--set` overrides; subgraph overrides take the next ones.
     let mut ctx = Ctx {
-        defaults,
-        sources: &mut sources,
+        defaults: opts.defaults,
+        loader: opts.loader,
+        sources,
         leaves: Vec::new(),
         conns: Vec::new(),
-        used: vec![false; sets.len()],
+        used: vec![false; opts.sets.len()],
     };
-    let scope = flatten_file(
-        &mut ctx,
-        top,
-        &file,
-        &text,
-        "",
-        &cli,
-        &mut vec![(canonical(path), path.display().to_string())],
-        None,
-    )?;
+    let prefix = opts.prefix.unwrap_or("");
+    let mut stack = Vec::new();
+    if let Some(f) = ctx.sources.files.last() {
+        stack.push((opts.loader.identity(&f.path), f.display_path()));
+    }
+    let scope = flatten_def(&mut ctx, def, prefix, &cli, &mut stack, None)?;
 
     for t in &cli {
         if !ctx.used[t.id] {
@@ -170,122 +254,120 @@ pub fn flatten(path: &Path, sets: &[SetArg], defaults: DefaultsOf) -> Result<Fla
             });
         }
     }
-    let top_file = &ctx.sources.files[top];
-    let base_rate_hz = file.base_rate_hz.ok_or_else(|| {
-        Error::invalid(
-            Some(Loc::whole(top_file.display_path())),
-            "the graph has no `base_rate_hz`; add e.g. `base_rate_hz: 1000`",
-        )
-    })?;
-    let stop = file.stop.clone().ok_or_else(|| {
-        Error::invalid(
-            Some(Loc::whole(top_file.display_path())),
-            "the graph has no `stop`; add e.g. `stop: (time_s: 60.0)` or `stop: (when: [\"net.impact\"])`",
-        )
-    })?;
-    if stop.time_s.is_none() && stop.when.is_empty() {
-        return Err(Error::invalid(
-            Some(Loc::whole(top_file.display_path())),
-            "`stop` needs a `time_s`, a `when` list, or both",
-        ));
-    }
     let mut stop_when = Vec::new();
-    for w in &stop.when {
-        let loc = top_file.find_quoted(w, 0);
-        let r = resolve_output(&ctx, &scope, w, &loc)?;
-        stop_when.push((r, loc));
+    if let Some(stop) = &def.stop {
+        for (i, w) in stop.when.iter().enumerate() {
+            let loc = def
+                .stop_locs
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| Loc::whole(def.place.clone()));
+            let r = resolve_output(&scope, w, &loc)?;
+            stop_when.push((r, loc));
+        }
     }
-    let record = file
-        .record
-        .iter()
-        .map(|r| {
-            (
-                r.clone(),
-                top_file.find_quoted(r.signals.first().map_or("", String::as_str), 0),
-            )
-        })
-        .collect();
-    let name = file.name.clone().unwrap_or_else(|| {
-        path.file_stem()
+    let mut inputs = Vec::new();
+    for (name, targets) in &def.inputs {
+        let mut ports = Vec::new();
+        for t in targets {
+            ports.extend(resolve_inputs(&scope, &t.value, &t.loc)?);
+        }
+        let loc = targets
+            .first()
+            .map_or_else(|| Loc::whole(def.place.clone()), |t| t.loc.clone());
+        inputs.push(Exposed {
+            name: name.clone(),
+            ports,
+            loc,
+        });
+    }
+    let mut outputs = Vec::new();
+    for (name, source) in &def.outputs {
+        outputs.push(Exposed {
+            name: name.clone(),
+            ports: vec![resolve_output(&scope, &source.value, &source.loc)?],
+            loc: source.loc.clone(),
+        });
+    }
+    let name = def.name.clone().unwrap_or_else(|| {
+        Path::new(&def.place)
+            .file_stem()
             .map_or("graph".into(), |s| s.to_string_lossy().into_owned())
     });
-    let seed = file.seed.unwrap_or(0);
     let mut leaves = std::mem::take(&mut ctx.leaves);
     let conns = std::mem::take(&mut ctx.conns);
     leaves.sort_by(|a, b| a.path.cmp(&b.path));
     Ok(Flat {
         name,
-        base_rate_hz,
-        seed,
-        stop,
+        base_rate_hz: def.base_rate_hz,
+        seed: def.seed,
+        stop: def.stop.clone(),
         stop_when,
-        record,
+        record: def.record.iter().map(|r| (r.value.clone(), r.loc.clone())).collect(),
         leaves,
         conns,
-        sources,
+        inputs,
+        outputs,
+        campaign: def.campaign.clone(),
+        sources: ctx.sources,
+        place: def.place.clone(),
     })
 }
 
-fn canonical(p: &Path) -> PathBuf {
-    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
-}
-
-fn read_source(sources: &mut Sources, path: &Path, from: Option<Loc>) -> Result<usize, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| match from.clone() {
-        Some(loc) => Error::MissingFile {
-            loc: Some(loc),
-            file: path.display().to_string(),
-            reason: format!("{e} (paths are relative to the file that names them)"),
-        },
-        None => Error::Io {
-            file: path.display().to_string(),
-            source: e,
-        },
-    })?;
-    sources.files.push(SourceFile::new(path, text));
-    Ok(sources.files.len() - 1)
-}
-
-fn parse<'t>(file: &SourceFile, text: &'t str) -> Result<GraphFile<'t>, Error> {
-    ron_options().from_str::<GraphFile>(text).map_err(|e| {
-        let mut message = e.code.to_string();
-        if let ron::error::Error::NoSuchStructField { expected, found, .. } = &e.code {
-            message = format!(
-                "unknown field `{found}`{}",
-                did_you_mean(&closest(found, expected.iter().copied()))
-            );
+impl Flat {
+    /// Applies `--set` overrides to an already flattened graph, as if given when it
+    /// was flattened (a campaign flattens once and adds each run's drawn values).
+    pub fn apply_sets(&mut self, sets: &[SetArg]) -> Result<(), Error> {
+        for (i, s) in sets.iter().enumerate() {
+            let t = parse_set(&s.text, i)?;
+            let mut used = false;
+            for leaf in self.leaves.iter_mut().filter(|l| path_matches(&t.pattern, &l.path)) {
+                used = true;
+                leaf.inherited.push((t.ov.key.join("."), t.ov.value.clone()));
+                if t.ov.key == ["rate_hz"] {
+                    leaf.rate_hz = Some(parse_rate(&t, &leaf.path)?);
+                    continue;
+                }
+                leaf.layers.overrides.push(t.ov.clone());
+                leaf.params = leaf.layers.merge().map_err(|(origin, message)| Error::BadParameter {
+                    loc: if origin == Origin::Generated {
+                        leaf.loc.clone()
+                    } else {
+                        self.sources.loc_of(&origin)
+                    },
+                    component: leaf.path.clone(),
+                    message,
+                })?;
+            }
+            if !used {
+                let names: Vec<&str> = self.leaves.iter().map(|l| l.path.as_str()).collect();
+                return Err(Error::UnknownName {
+                    loc: Some(t.loc.clone()),
+                    message: format!(
+                        "`--set` names no component `{}`{}",
+                        t.pattern,
+                        did_you_mean(&closest(&t.pattern, names))
+                    ),
+                });
+            }
         }
-        Error::Syntax {
-            loc: Loc {
-                file: file.display_path(),
-                line: e.span.start.line,
-                col: e.span.start.col,
-            },
-            message,
-        }
-    })
+        Ok(())
+    }
 }
 
 /// `uav1/airframe.mass_kg=11` → target `uav1/airframe`, key `mass_kg`, value `11`.
 fn parse_set(text: &str, id: usize) -> Result<Targeted, Error> {
     let loc = Loc::whole(format!("command line `--set {text}`"));
-    let (lhs, value) = text.split_once('=').ok_or_else(|| {
+    let usage = || {
         Error::invalid(
             Some(loc.clone()),
             "expected `component.parameter=value`, e.g. `--set uav1.mass_kg=11`",
         )
-    })?;
-    let (path, key) = lhs.split_once('.').ok_or_else(|| {
-        Error::invalid(
-            Some(loc.clone()),
-            "expected `component.parameter=value`, e.g. `--set uav1.mass_kg=11`",
-        )
-    })?;
+    };
+    let (lhs, value) = text.split_once('=').ok_or_else(usage)?;
+    let (path, key) = lhs.split_once('.').ok_or_else(usage)?;
     if value.trim().is_empty() || key.is_empty() {
-        return Err(Error::invalid(
-            Some(loc),
-            "expected `component.parameter=value`, e.g. `--set uav1.mass_kg=11`",
-        ));
+        return Err(usage());
     }
     let arg = format!("--set {text}");
     let offset = "--set ".len() + lhs.len() + 1;
@@ -305,6 +387,14 @@ fn parse_set(text: &str, id: usize) -> Result<Targeted, Error> {
     })
 }
 
+fn parse_rate(t: &Targeted, path: &str) -> Result<f64, Error> {
+    t.ov.value.trim().parse().map_err(|_| Error::BadRate {
+        loc: t.loc.clone(),
+        component: path.to_string(),
+        message: format!("rate_hz `{}` is not a number of hertz", t.ov.value.trim()),
+    })
+}
+
 /// `*` (one, anywhere) matches any run of characters; the run is returned.
 fn capture<'a>(pattern: &str, name: &'a str) -> Option<&'a str> {
     match pattern.split_once('*') {
@@ -321,8 +411,7 @@ fn capture<'a>(pattern: &str, name: &'a str) -> Option<&'a str> {
 
 fn path_matches(pattern: &str, path: &str) -> bool {
     if let Some((pre, post)) = pattern.split_once('*') {
-        let post_has_star = post.contains('*');
-        if post_has_star {
+        if post.contains('*') {
             // Several stars: fall back to a general matcher over the whole path.
             return crate::record::glob_match(pattern, path);
         }
@@ -332,32 +421,23 @@ fn path_matches(pattern: &str, path: &str) -> bool {
     }
 }
 
-#[expect(
-    clippy::too_many_arguments,
-    reason = "recursion state; a struct would only rename it"
-)]
-fn flatten_file(
+fn flatten_def(
     ctx: &mut Ctx,
-    file_idx: usize,
-    file: &GraphFile,
-    parsed: &str,
+    def: &GraphDef,
     prefix: &str,
     inherited: &[Targeted],
     stack: &mut Vec<(PathBuf, String)>,
     index: Option<usize>,
 ) -> Result<Scope, Error> {
-    let src = ctx.sources.files[file_idx].clone();
-    let base_dir = src.path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut scope = Scope {
-        file: file_idx,
         items: BTreeMap::new(),
-        exposed_in: file.inputs.clone(),
-        exposed_out: file.outputs.clone(),
+        exposed_in: def.inputs.clone(),
+        exposed_out: def.outputs.clone(),
     };
     let mut seen_names: BTreeMap<String, Loc> = BTreeMap::new();
 
-    for entry in &file.components {
-        let loc = src.find_quoted(&entry.name, 0);
+    for entry in &def.components {
+        let loc = entry.loc.clone();
         check_name(&entry.name, &loc)?;
         if let Some(first) = seen_names.insert(entry.name.clone(), loc.clone()) {
             return Err(Error::invalid(
@@ -395,59 +475,63 @@ fn flatten_file(
             } else {
                 format!("{prefix}/{local}")
             };
-            let per_copy = entry.per_copy.get(ci).copied();
-            let item = match (&entry.kind, &entry.graph) {
-                (Some(kind), None) => {
-                    let (params, rate_override) =
-                        leaf_params(ctx, &src, parsed, file_idx, entry, per_copy, &path, inherited, &loc)?;
-                    ctx.leaves.push(Leaf {
-                        path: path.clone(),
-                        kind: kind.clone(),
-                        rate_hz: rate_override.or(entry.rate_hz),
-                        params,
-                        loc: loc.clone(),
-                        index: *copy_index,
-                        base_dir: base_dir.clone(),
-                    });
+            let per_copy = entry.per_copy.get(ci);
+            let item = match &entry.what {
+                EntryWhat::Kind { kind, params_file } => {
+                    let leaf = leaf_of(
+                        ctx,
+                        def,
+                        entry,
+                        kind,
+                        params_file.as_ref(),
+                        per_copy,
+                        &path,
+                        inherited,
+                        *copy_index,
+                    )?;
+                    ctx.leaves.push(leaf);
                     Item::Leaf(path)
                 }
-                (None, Some(graph)) => {
-                    if entry.rate_hz.is_some() || entry.params_file.is_some() {
-                        return Err(Error::invalid(
-                            Some(loc),
-                            format!(
-                                "subgraph `{}`: `rate_hz` and `params_file` belong to its components; set them inside {graph}",
-                                entry.name
-                            ),
-                        ));
-                    }
-                    let sub_path = base_dir.join(graph);
-                    let canon = canonical(&sub_path);
-                    if let Some(pos) = stack.iter().position(|(p, _)| *p == canon) {
-                        let chain: Vec<String> = stack[pos..]
-                            .iter()
-                            .map(|(_, shown)| shown.clone())
-                            .chain([sub_path.display().to_string()])
-                            .collect();
-                        return Err(Error::SubgraphCycle {
-                            loc,
-                            chain: chain.join(" → "),
-                        });
-                    }
-                    let sub_idx = read_source(ctx.sources, &sub_path, Some(src.find_quoted(graph, 0)))?;
-                    let sub_text = ctx.sources.files[sub_idx].text.clone();
-                    let sub_file = parse(&ctx.sources.files[sub_idx], &sub_text)?;
+                EntryWhat::Graph(graph) => {
+                    let (sub_def, identity) = match &graph.value {
+                        GraphRef::File(rel) => {
+                            let sub_path = normalise(&def.base_dir.join(rel));
+                            let identity = ctx.loader.identity(&sub_path);
+                            if let Some(pos) = stack.iter().position(|(p, _)| *p == identity) {
+                                let chain: Vec<String> = stack[pos..]
+                                    .iter()
+                                    .map(|(_, shown)| shown.clone())
+                                    .chain([sub_path.display().to_string()])
+                                    .collect();
+                                return Err(Error::SubgraphCycle {
+                                    loc,
+                                    chain: chain.join(" → "),
+                                });
+                            }
+                            let idx = ctx.sources.read(ctx.loader, &sub_path, Some(graph.loc.clone()))?;
+                            (
+                                read_def(&ctx.sources, idx)?,
+                                Some((identity, sub_path.display().to_string())),
+                            )
+                        }
+                        GraphRef::Def(d) => ((**d).clone(), None),
+                    };
                     // Innermost overrides first: this entry's, its copy's, then the outer ones.
-                    let mut mine = targeted_map(ctx, &src, parsed, file_idx, entry.params, &path)?;
+                    let mut mine = targeted_map(ctx, &entry.params, &loc, &path)?;
                     if let Some(pc) = per_copy {
-                        mine.extend(targeted_map(ctx, &src, parsed, file_idx, pc, &path)?);
+                        mine.extend(targeted_map(ctx, pc, &loc, &path)?);
                     }
                     let mine_ids: Vec<(usize, Loc, String)> =
                         mine.iter().map(|t| (t.id, t.loc.clone(), t.pattern.clone())).collect();
                     mine.extend(inherited.iter().cloned());
-                    stack.push((canon, sub_path.display().to_string()));
-                    let sub = flatten_file(ctx, sub_idx, &sub_file, &sub_text, &path, &mine, stack, *copy_index)?;
-                    stack.pop();
+                    let pushed = identity.is_some();
+                    if let Some(id) = identity {
+                        stack.push(id);
+                    }
+                    let sub = flatten_def(ctx, &sub_def, &path, &mine, stack, *copy_index)?;
+                    if pushed {
+                        stack.pop();
+                    }
                     for (id, loc, pattern) in mine_ids {
                         if !ctx.used[id] {
                             return Err(Error::UnknownName {
@@ -458,53 +542,34 @@ fn flatten_file(
                     }
                     Item::Sub(Box::new(sub))
                 }
-                _ => {
-                    return Err(Error::invalid(
-                        Some(loc),
-                        format!(
-                            "component `{}` needs exactly one of `kind` (a registered kind) and `graph` (a subgraph file)",
-                            entry.name
-                        ),
-                    ));
-                }
             };
             scope.items.insert(local.clone(), item);
         }
     }
 
     // Connections, resolved in this scope.
-    let mut seen_conn: BTreeMap<&str, usize> = BTreeMap::new();
-    for c in &file.connections {
-        let nth = seen_conn.entry(c.as_str()).or_insert(0);
-        let loc = src.find_quoted(c, *nth);
-        *nth += 1;
-        let (from, to) = c.split_once("->").ok_or_else(|| {
+    for c in &def.connections {
+        let (text, loc) = (&c.value, &c.loc);
+        let (from, to) = text.split_once("->").ok_or_else(|| {
             Error::invalid(
                 Some(loc.clone()),
-                format!("connection `{c}`: expected `component.output -> component.input`"),
+                format!("connection `{text}`: expected `component.output -> component.input`"),
             )
         })?;
         let (from, to) = (from.trim(), to.trim());
-        for (f, t) in expand_wildcards(&scope, from, to, &loc, c)? {
-            let src_ref = resolve_output(ctx, &scope, &f, &loc).map_err(|e| in_connection(e, c))?;
-            for dst in resolve_inputs(ctx, &scope, &t, &loc).map_err(|e| in_connection(e, c))? {
+        for (f, t) in expand_wildcards(&scope, from, to, loc, text)? {
+            let src_ref = resolve_output(&scope, &f, loc).map_err(|e| in_connection(e, text))?;
+            for dst in resolve_inputs(&scope, &t, loc).map_err(|e| in_connection(e, text))? {
                 ctx.conns.push(Conn {
                     from: src_ref.clone(),
                     to: dst,
-                    text: c.clone(),
+                    text: text.clone(),
                     loc: loc.clone(),
                 });
             }
         }
     }
     Ok(scope)
-}
-
-/// Byte offset of `slice` within `text`, when it borrows from it.
-fn offset_in(text: &str, slice: &str) -> Option<usize> {
-    let base = text.as_ptr() as usize;
-    let p = slice.as_ptr() as usize;
-    (p >= base && p + slice.len() <= base + text.len()).then(|| p - base)
 }
 
 fn in_connection(e: Error, conn: &str) -> Error {
@@ -531,7 +596,14 @@ fn check_name(name: &str, loc: &Loc) -> Result<(), Error> {
     }
 }
 
-/// Fans a connection with `*` in its first path segment out over matching names.
+/// Expands a connection with `*`:
+/// - a `*` in the first component name of the destination fans a source out over
+///   the matching components (`"truth.y -> sensor*.truth"`), or pairs copies when the
+///   source has one too (`"uav*.position -> gps*.truth"`: `uav2` with `gps2`);
+/// - a `*` in the first component name of the source, with one anywhere in the
+///   destination, pairs each matching source with the destination named by what
+///   the `*` stood for (`"uav*.position -> planner.position*"`: `uav2.position` into
+///   `planner.position2`).
 fn expand_wildcards(
     scope: &Scope,
     from: &str,
@@ -539,35 +611,66 @@ fn expand_wildcards(
     loc: &Loc,
     text: &str,
 ) -> Result<Vec<(String, String)>, Error> {
-    if !to.contains('*') {
-        if from.contains('*') {
+    let head_of = |s: &str| s.split(['/', '.']).next().unwrap_or(s).to_string();
+    let (from_head, to_head) = (head_of(from), head_of(to));
+    let stars = |s: &str| s.matches('*').count();
+    match (stars(from), stars(to)) {
+        (0, 0) => return Ok(vec![(from.to_string(), to.to_string())]),
+        (_, 0) => {
             return Err(Error::invalid(
                 Some(loc.clone()),
                 format!("connection `{text}`: a `*` in the source needs one in the destination too"),
             ));
         }
-        return Ok(vec![(from.to_string(), to.to_string())]);
-    }
-    let head = to.split(['/', '.']).next().unwrap_or(to);
-    if !head.contains('*') || to.matches('*').count() > 1 {
-        return Err(Error::invalid(
-            Some(loc.clone()),
-            format!("connection `{text}`: use one `*`, in the first component name of the destination"),
-        ));
-    }
-    let rest = &to[head.len()..];
-    let mut out = Vec::new();
-    for name in scope.items.keys() {
-        if let Some(cap) = capture(head, name) {
-            let f = from.replacen('*', cap, 1);
-            out.push((f, format!("{name}{rest}")));
+        (a, b) if a > 1 || b > 1 => {
+            return Err(Error::invalid(
+                Some(loc.clone()),
+                format!("connection `{text}`: use one `*` on each side"),
+            ));
         }
+        _ => {}
     }
-    if out.is_empty() {
-        return Err(Error::UnknownName {
-            loc: Some(loc.clone()),
-            message: format!("connection {text}: `{head}` matches no component"),
-        });
+    let mut out = Vec::new();
+    if to_head.contains('*') {
+        if stars(from) == 1 && !from_head.contains('*') {
+            return Err(Error::invalid(
+                Some(loc.clone()),
+                format!("connection `{text}`: a `*` in the source goes in its first component name"),
+            ));
+        }
+        let rest = &to[to_head.len()..];
+        for name in scope.items.keys() {
+            if let Some(cap) = capture(&to_head, name) {
+                out.push((from.replacen('*', cap, 1), format!("{name}{rest}")));
+            }
+        }
+        if out.is_empty() {
+            return Err(Error::UnknownName {
+                loc: Some(loc.clone()),
+                message: format!("connection {text}: `{to_head}` matches no component"),
+            });
+        }
+    } else {
+        if !from_head.contains('*') {
+            return Err(Error::invalid(
+                Some(loc.clone()),
+                format!(
+                    "connection `{text}`: put the `*` in the first component name of the destination (fan out) or of the source (pair copies)"
+                ),
+            ));
+        }
+        let rest = &from[from_head.len()..];
+        for name in scope.items.keys() {
+            if let Some(cap) = capture(&from_head, name) {
+                out.push((format!("{name}{rest}"), to.replacen('*', cap, 1)));
+            }
+        }
+        if out.is_empty() {
+            return Err(Error::UnknownName {
+                loc: Some(loc.clone()),
+                message: format!("connection {text}: `{from_head}` matches no component"),
+            });
+        }
     }
     Ok(out)
 }
@@ -600,18 +703,18 @@ enum Side {
     Input,
 }
 
-fn resolve_output(ctx: &Ctx, scope: &Scope, r: &str, loc: &Loc) -> Result<PortRef, Error> {
+fn resolve_output(scope: &Scope, r: &str, loc: &Loc) -> Result<PortRef, Error> {
     // An exposed output names exactly one inner output, so this gives one port.
-    let mut v = resolve(ctx, scope, r, loc, Side::Output)?;
+    let mut v = resolve(scope, r, loc, Side::Output)?;
     Ok(v.swap_remove(0))
 }
 
-fn resolve_inputs(ctx: &Ctx, scope: &Scope, r: &str, loc: &Loc) -> Result<Vec<PortRef>, Error> {
-    resolve(ctx, scope, r, loc, Side::Input)
+fn resolve_inputs(scope: &Scope, r: &str, loc: &Loc) -> Result<Vec<PortRef>, Error> {
+    resolve(scope, r, loc, Side::Input)
 }
 
 /// Resolves `a/b.port` in `scope` to leaf ports, through the exposed ports of subgraphs.
-fn resolve(ctx: &Ctx, scope: &Scope, r: &str, loc: &Loc, side: Side) -> Result<Vec<PortRef>, Error> {
+fn resolve(scope: &Scope, r: &str, loc: &Loc, side: Side) -> Result<Vec<PortRef>, Error> {
     let (segs, port) = split_ref(r, loc)?;
     let mut s = scope;
     for (i, seg) in segs.iter().enumerate() {
@@ -629,7 +732,7 @@ fn resolve(ctx: &Ctx, scope: &Scope, r: &str, loc: &Loc, side: Side) -> Result<V
                 });
             }
             Item::Sub(sub) if i + 1 == segs.len() => {
-                let (inner, names, what): (Option<Vec<&String>>, Vec<&str>, &str) = match side {
+                let (inner, names, what): (Option<Vec<&Located<String>>>, Vec<&str>, &str) = match side {
                     Side::Output => (
                         sub.exposed_out.get(port).map(|t| vec![t]),
                         sub.exposed_out.keys().map(String::as_str).collect(),
@@ -650,8 +753,7 @@ fn resolve(ctx: &Ctx, scope: &Scope, r: &str, loc: &Loc, side: Side) -> Result<V
                 })?;
                 let mut out = Vec::new();
                 for t in inner {
-                    let inner_loc = ctx.sources.files[sub.file].find_quoted(t, 0);
-                    out.extend(resolve(ctx, sub, t, &inner_loc, side)?);
+                    out.extend(resolve(sub, &t.value, &t.loc, side)?);
                 }
                 return Ok(out);
             }
@@ -662,29 +764,20 @@ fn resolve(ctx: &Ctx, scope: &Scope, r: &str, loc: &Loc, side: Side) -> Result<V
 }
 
 /// A subgraph's `params: {"inner/path.param": value}` as targeted overrides.
-fn targeted_map(
-    ctx: &mut Ctx,
-    src: &SourceFile,
-    parsed: &str,
-    file_idx: usize,
-    raw: &ron::value::RawValue,
-    prefix: &str,
-) -> Result<Vec<Targeted>, Error> {
-    let text = raw.get_ron();
-    let base = offset_in(parsed, text).unwrap_or(0);
-    let split = params::split(text).map_err(|e| Error::Syntax {
-        loc: src.loc(base + e.offset),
+fn targeted_map(ctx: &mut Ctx, raw: &ParamSrc, entry_loc: &Loc, prefix: &str) -> Result<Vec<Targeted>, Error> {
+    let split = params::split(&raw.text).map_err(|e| Error::Syntax {
+        loc: loc_or(&ctx.sources, &raw.origin.shifted(e.offset), entry_loc),
         message: e.message,
     })?;
     if split.open != '{' && !split.entries.is_empty() {
         return Err(Error::Syntax {
-            loc: src.loc(base),
+            loc: loc_or(&ctx.sources, &raw.origin, entry_loc),
             message: "overrides of a subgraph are a map of quoted keys: `{\"component.parameter\": value}`".into(),
         });
     }
     let mut out = Vec::new();
     for e in split.entries {
-        let loc = src.loc(base + e.key_start);
+        let loc = loc_or(&ctx.sources, &raw.origin.shifted(e.key_start), entry_loc);
         let (path, key) = e.key.split_once('.').ok_or_else(|| {
             Error::invalid(
                 Some(loc.clone()),
@@ -700,15 +793,9 @@ fn targeted_map(
             pattern: format!("{prefix}/{path}"),
             ov: Override {
                 key: key.split('.').map(str::to_string).collect(),
-                key_origin: Origin::File {
-                    file: file_idx,
-                    offset: base + e.key_start,
-                },
+                key_origin: raw.origin.shifted(e.key_start),
                 value: e.value.to_string(),
-                origin: Origin::File {
-                    file: file_idx,
-                    offset: base + e.value_start,
-                },
+                origin: raw.origin.shifted(e.value_start),
             },
             loc,
             id,
@@ -717,107 +804,110 @@ fn targeted_map(
     Ok(out)
 }
 
-/// A leaf's merged parameters, and the rate an override gave it (`rate_hz`).
+/// The place of `origin`, or `fallback` for generated text.
+fn loc_or(sources: &Sources, origin: &Origin, fallback: &Loc) -> Loc {
+    if *origin == Origin::Generated {
+        fallback.clone()
+    } else {
+        sources.loc_of(origin)
+    }
+}
+
+/// The overrides of one RON struct of parameters, each keeping its place.
+fn overrides_of(sources: &Sources, src: &ParamSrc, fallback: &Loc) -> Result<Vec<Override>, Error> {
+    let split = params::split(&src.text).map_err(|e| Error::Syntax {
+        loc: loc_or(sources, &src.origin.shifted(e.offset), fallback),
+        message: e.message,
+    })?;
+    Ok(split
+        .entries
+        .iter()
+        .map(|e| Override {
+            key: vec![e.key.to_string()],
+            key_origin: src.origin.shifted(e.key_start),
+            value: e.value.to_string(),
+            origin: src.origin.shifted(e.value_start),
+        })
+        .collect())
+}
+
+/// A leaf: its merged parameters and the rate an override gave it (`rate_hz`).
 #[expect(clippy::too_many_arguments, reason = "all layers of a leaf's parameters")]
-fn leaf_params(
+fn leaf_of(
     ctx: &mut Ctx,
-    src: &SourceFile,
-    parsed: &str,
-    file_idx: usize,
-    entry: &EntrySpec,
-    per_copy: Option<&ron::value::RawValue>,
+    def: &GraphDef,
+    entry: &EntryDef,
+    kind: &str,
+    params_file: Option<&Located<String>>,
+    per_copy: Option<&ParamSrc>,
     path: &str,
     inherited: &[Targeted],
-    loc: &Loc,
-) -> Result<(ParamText, Option<f64>), Error> {
+    index: Option<usize>,
+) -> Result<Leaf, Error> {
+    let loc = &entry.loc;
     // Layer 0: the kind's defaults (complete), or nothing for an unknown kind.
-    let kind = entry.kind.clone().unwrap_or_default();
-    let (base_text, base_origin) = match (ctx.defaults)(&kind) {
+    let (base, base_origin) = match (ctx.defaults)(kind) {
         Some(text) => (
             text,
             Origin::Defaults {
-                kind: kind.clone(),
+                kind: kind.to_string(),
                 offset: 0,
             },
         ),
         None => ("()".to_string(), Origin::Generated),
     };
-    let mut layers: Vec<Override> = Vec::new();
+    let mut overrides: Vec<Override> = Vec::new();
     // Layer 1: the parameter file.
-    if let Some(pf) = &entry.params_file {
-        let dir = src.path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let idx = read_source(ctx.sources, &dir.join(pf), Some(src.find_quoted(pf, 0)))?;
-        let file = &ctx.sources.files[idx];
-        let split = params::split(&file.text).map_err(|e| Error::Syntax {
-            loc: file.loc(e.offset),
-            message: e.message,
-        })?;
-        for e in split.entries {
-            layers.push(Override {
-                key: vec![e.key.to_string()],
-                key_origin: Origin::File {
-                    file: idx,
-                    offset: e.key_start,
-                },
-                value: e.value.to_string(),
-                origin: Origin::File {
-                    file: idx,
-                    offset: e.value_start,
-                },
-            });
-        }
+    if let Some(pf) = params_file {
+        let idx = ctx
+            .sources
+            .read(ctx.loader, &def.base_dir.join(&pf.value), Some(pf.loc.clone()))?;
+        let src = ParamSrc {
+            text: ctx.sources.files[idx].text.clone(),
+            origin: Origin::File { file: idx, offset: 0 },
+        };
+        overrides.extend(overrides_of(&ctx.sources, &src, loc)?);
     }
     // Layers 2 and 3: the entry's own params, then its copy's.
-    for raw in std::iter::once(entry.params).chain(per_copy) {
-        let text = raw.get_ron();
-        let base = offset_in(parsed, text).unwrap_or(0);
-        let split = params::split(text).map_err(|e| Error::Syntax {
-            loc: src.loc(base + e.offset),
-            message: e.message,
-        })?;
-        for e in split.entries {
-            layers.push(Override {
-                key: vec![e.key.to_string()],
-                key_origin: Origin::File {
-                    file: file_idx,
-                    offset: base + e.key_start,
-                },
-                value: e.value.to_string(),
-                origin: Origin::File {
-                    file: file_idx,
-                    offset: base + e.value_start,
-                },
-            });
-        }
+    for src in std::iter::once(&entry.params).chain(per_copy) {
+        overrides.extend(overrides_of(&ctx.sources, src, loc)?);
     }
     // Layer 4: enclosing subgraphs' overrides (innermost first) and `--set` (last).
     // The key `rate_hz` sets the component's rate rather than a parameter.
-    let mut rate = None;
+    let mut rate = entry.rate_hz;
+    let mut from_outside = Vec::new();
     for t in inherited {
         if path_matches(&t.pattern, path) {
             ctx.used[t.id] = true;
+            from_outside.push((t.ov.key.join("."), t.ov.value.clone()));
             if t.ov.key == ["rate_hz"] {
-                let hz: f64 = t.ov.value.trim().parse().map_err(|_| Error::BadRate {
-                    loc: t.loc.clone(),
-                    component: path.to_string(),
-                    message: format!("rate_hz `{}` is not a number of hertz", t.ov.value.trim()),
-                })?;
-                rate = Some(hz);
+                rate = Some(parse_rate(t, path)?);
             } else {
-                layers.push(t.ov.clone());
+                overrides.push(t.ov.clone());
             }
         }
     }
-    let merged = params::merge(&base_text, &base_origin, &layers).map_err(|(origin, message)| Error::BadParameter {
-        loc: if origin == Origin::Generated {
-            loc.clone()
-        } else {
-            ctx.sources.loc_of(&origin)
-        },
+    let layers = Layers {
+        base,
+        base_origin,
+        overrides,
+    };
+    let params = layers.merge().map_err(|(origin, message)| Error::BadParameter {
+        loc: loc_or(&ctx.sources, &origin, loc),
         component: path.to_string(),
         message,
     })?;
-    Ok((merged, rate))
+    Ok(Leaf {
+        path: path.to_string(),
+        kind: kind.to_string(),
+        rate_hz: rate,
+        params,
+        layers,
+        inherited: from_outside,
+        loc: loc.clone(),
+        index,
+        base_dir: def.base_dir.clone(),
+    })
 }
 
 #[cfg(test)]

@@ -7,7 +7,6 @@ use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, S
 use shipland_framework::exec::{NoObserver, Simulation};
 use shipland_framework::graph::build::{LoadOptions, load};
 use shipland_framework::registry::{Kind, Registry};
-use shipland_framework::state::StateError;
 use shipland_framework::value::Value;
 use std::path::PathBuf;
 
@@ -50,10 +49,7 @@ impl Component for Schedule {
         ctx.set(self.y, v);
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, _: &[u8]) -> Result<(), StateError> {
-        Ok(())
-    }
+    shipland_framework::stateless!();
 }
 
 /// `test_ground_station`: the commands a ground station sends, as scheduled values,
@@ -120,10 +116,7 @@ impl Component for GroundStation {
         ctx.set(self.seq, seq);
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, _: &[u8]) -> Result<(), StateError> {
-        Ok(())
-    }
+    shipland_framework::stateless!();
 }
 
 /// This crate's kinds and the test sources.
@@ -144,10 +137,7 @@ impl Run {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("tests/graphs")
             .join(name);
-        let opts = LoadOptions {
-            seed: None,
-            sets: sets.to_vec(),
-        };
+        let opts = LoadOptions::with_sets(None, sets.to_vec());
         let model = load(&path, &registry(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
         Run {
             sim: Simulation::new(model),

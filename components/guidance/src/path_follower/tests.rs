@@ -322,11 +322,11 @@ fn without_fixes_the_turn_history_stays_bounded() {
     for _ in 0..100 {
         h.step().unwrap();
     }
-    let early = h.save_state().len();
+    let early = h.component_state().unwrap().len();
     for _ in 0..6000 {
         h.step().unwrap();
     }
-    assert_eq!(h.save_state().len(), early);
+    assert_eq!(h.component_state().unwrap().len(), early);
 }
 
 #[test]

@@ -7,7 +7,6 @@
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError};
 use shipland_framework::registry::{Kind, Registry};
-use shipland_framework::state::StateError;
 use shipland_framework::value::Value;
 
 #[derive(Serialize, Deserialize, schemars::JsonSchema)]
@@ -43,10 +42,7 @@ impl Component for TestConst {
         ctx.set(self.z, self.value[2]);
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, _: &[u8]) -> Result<(), StateError> {
-        Ok(())
-    }
+    shipland_framework::stateless!();
 }
 
 #[derive(Serialize, Deserialize, schemars::JsonSchema)]
@@ -84,10 +80,7 @@ impl Component for TestDifference {
         ctx.set(self.y, y);
         Ok(())
     }
-    fn save_state(&self, _: &mut Vec<u8>) {}
-    fn load_state(&mut self, _: &[u8]) -> Result<(), StateError> {
-        Ok(())
-    }
+    shipland_framework::stateless!();
 }
 
 /// This crate's kinds and the two test blocks.
