@@ -491,6 +491,13 @@ impl Simulation {
         }
     }
 
+    /// Ends a run the driver stops itself, for `reason`: components report their
+    /// results (once), and the outcome names the last step taken.
+    pub fn end(&mut self, reason: StopReason, error: Option<Error>) -> Outcome {
+        let t = Time(self.step.saturating_sub(1) * self.model.base_ns);
+        self.finish_at(t, reason, error)
+    }
+
     /// Ends a run the driver stops itself: components report their results. Once.
     pub fn finish(&mut self) {
         let t = Time(self.step.saturating_sub(1) * self.model.base_ns);

@@ -22,6 +22,7 @@ pub mod harness;
 pub mod math;
 pub mod record;
 pub mod registry;
+pub mod replay;
 pub mod rng;
 pub mod run;
 pub mod schema;

@@ -9,15 +9,36 @@
 use crate::error::Error;
 use crate::exec::{Observer, Outcome, Simulation, StopReason};
 use crate::graph::build::Model;
-use crate::record::{EndStatus, GroupInfo, RecordEnd, RecordHeader, RecordWriter, SignalInfo};
+use crate::record::{
+    BlockInfo, EndStatus, GroupInfo, OverrideInfo, RecordEnd, RecordHeader, RecordWriter, SignalInfo, WireInfo,
+};
 use crate::time::Time;
 use crate::value::Value;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The record header of a model: its groups and their signals.
+/// The record header of a model: its groups and their signals, and the model's
+/// components, wiring and outside overrides (what a replay of one part needs).
 pub fn header_of(model: &Model) -> RecordHeader {
+    let port = |b: usize, i: usize| format!("{}.{}", model.blocks[b].path, model.blocks[b].decl.inputs[i].port.name);
+    let mut wiring: Vec<WireInfo> = model
+        .wires
+        .iter()
+        .map(|w| WireInfo {
+            input: port(w.to_block, w.to_input),
+            source: model.signals[w.signal].name.clone(),
+        })
+        .collect();
+    for ext in &model.inputs {
+        for &(b, i) in &ext.consumers {
+            wiring.push(WireInfo {
+                input: port(b, i),
+                source: format!("(input) {}", ext.name),
+            });
+        }
+    }
+    wiring.sort_by(|a, b| a.input.cmp(&b.input));
     RecordHeader {
         graph_name: model.name.clone(),
         master_seed: model.seed,
@@ -36,6 +57,27 @@ pub fn header_of(model: &Model) -> RecordHeader {
                         unit: model.signals[s].unit.clone(),
                     })
                     .collect(),
+            })
+            .collect(),
+        blocks: model
+            .blocks
+            .iter()
+            .map(|b| BlockInfo {
+                path: b.path.clone(),
+                kind: b.kind.clone(),
+                period_ns: b.rate.period_ns(),
+            })
+            .collect(),
+        wiring,
+        overrides: model
+            .blocks
+            .iter()
+            .flat_map(|b| {
+                b.inherited.iter().map(|(k, v)| OverrideInfo {
+                    component: b.path.clone(),
+                    key: k.clone(),
+                    value: v.clone(),
+                })
             })
             .collect(),
     }
@@ -132,17 +174,51 @@ pub fn run_to_dir(
     dir: &Path,
     progress: &mut dyn FnMut(Time),
 ) -> Result<RunResult, Error> {
+    let mut sim = Simulation::new(model);
+    record_run(&mut sim, graph_file, dir, &mut |sim, recorder| {
+        sim.run_with_progress(recorder, progress)
+    })
+}
+
+/// Runs `sim` driven from outside and writes `dir/record` and `dir/summary.json`:
+/// before each base step, `feed` sets the inputs it wants to and says whether the
+/// run goes on (`Ok(false)` ends it, after the last step taken, as a completed run).
+/// The run also ends at the model's own stop or on an error.
+pub fn run_driven(
+    _name: String,
+    graph_file: &Path,
+    dir: &Path,
+    sim: &mut Simulation,
+    feed: &mut dyn FnMut(&mut Simulation) -> Result<bool, Error>,
+) -> Result<RunResult, Error> {
+    record_run(sim, graph_file, dir, &mut |sim, recorder| loop {
+        match feed(sim) {
+            Ok(true) => {}
+            Ok(false) => return sim.end(StopReason::Time, None),
+            Err(e) => return sim.end(StopReason::Error(e.to_string()), Some(e)),
+        }
+        match sim.update(recorder) {
+            Ok(Some(reason)) => return sim.end(reason, None),
+            Ok(None) => {}
+            Err(e) => return sim.end(StopReason::Error(e.to_string()), Some(e)),
+        }
+    })
+}
+
+type Body<'a> = dyn FnMut(&mut Simulation, &mut Recorder) -> Outcome + 'a;
+
+fn record_run(sim: &mut Simulation, graph_file: &Path, dir: &Path, body: &mut Body) -> Result<RunResult, Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io {
         file: dir.display().to_string(),
         source: e,
     })?;
     let record_path = dir.join("record");
-    let mut recorder = Recorder::create(&record_path, &model)?;
+    let mut recorder = Recorder::create(&record_path, sim.model())?;
+    let model = sim.model();
     let signals: usize = model.record.iter().map(|g| g.signals.len()).sum();
     let (name, seed) = (model.name.clone(), model.seed);
-    let mut sim = Simulation::new(model);
     let wall = std::time::Instant::now();
-    let outcome = sim.run_with_progress(&mut recorder, progress);
+    let outcome = body(sim, &mut recorder);
     let wall_time_s = wall.elapsed().as_secs_f64();
     let samples = recorder.sample_count();
     let sha256 = recorder.finish(outcome.stop_time, &outcome.reason)?;

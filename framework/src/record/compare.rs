@@ -130,7 +130,8 @@ fn first_divergence(a: &Record, b: &Record) -> Option<Divergence> {
         if sa.ty != sb.ty {
             return header(format!("signal {}: type {} vs {}", s.name, sa.ty, sb.ty));
         }
-        if sa.unit != sb.unit {
+        // By the text as written: records that spell a unit differently are not the same bytes.
+        if sa.unit.as_str() != sb.unit.as_str() {
             return header(format!("signal {}: unit {} vs {}", s.name, sa.unit, sb.unit));
         }
         if pa != pb {
@@ -208,7 +209,98 @@ fn first_divergence(a: &Record, b: &Record) -> Option<Divergence> {
     if ha.graph_name != hb.graph_name {
         return header(format!("graph name {:?} vs {:?}", ha.graph_name, hb.graph_name));
     }
+    if ha.blocks != hb.blocks || ha.wiring != hb.wiring || ha.overrides != hb.overrides {
+        return header(
+            "the models' descriptions differ (components, their rates, wiring or outside overrides), though every sample is the same".into(),
+        );
+    }
     None
+}
+
+/// Compares only the signals of `a` matching any of `patterns` (`*` and `?`) with the
+/// same signals of `b`, sample by sample: what a replay of one part is checked with.
+/// The two records may hold other signals, group them otherwise and end otherwise.
+/// `Err` when a pattern matches no signal of `a`, or `b` lacks one that matches.
+pub fn compare_signals(a: &Record, b: &Record, patterns: &[String]) -> Result<Comparison, String> {
+    let mut names: Vec<&SignalInfo> = Vec::new();
+    for p in patterns {
+        let matched: Vec<&SignalInfo> = a
+            .signals()
+            .map(|(_, s)| s)
+            .filter(|s| super::glob_match(p, &s.name))
+            .collect();
+        if matched.is_empty() {
+            return Err(format!(
+                "{}: no signal matches `{p}`; its signals are {}",
+                a.file(),
+                list_names(a.signals().map(|(_, s)| s.name.as_str()), 8)
+            ));
+        }
+        for s in matched {
+            if !names.iter().any(|n| n.name == s.name) {
+                names.push(s);
+            }
+        }
+    }
+    let mut first: Option<Divergence> = None;
+    let mut samples = 0;
+    for s in &names {
+        let Some((gb, ib)) = b.find_signal(&s.name) else {
+            return Err(format!("{}: no signal {} (it is in {})", b.file(), s.name, a.file()));
+        };
+        let sb = &b.header().groups[gb].signals[ib];
+        if sb.ty != s.ty || sb.unit.as_str() != s.unit.as_str() {
+            return Ok(Comparison::Differs(Divergence::Header {
+                what: format!(
+                    "signal {}: {} [{}] in a, {} [{}] in b",
+                    s.name, s.ty, s.unit, sb.ty, sb.unit
+                ),
+            }));
+        }
+        let (xa, xb) = (
+            a.series(&s.name).unwrap_or_default(),
+            b.series(&s.name).unwrap_or_default(),
+        );
+        samples += xa.len();
+        for i in 0..xa.len().max(xb.len()) {
+            let d = match (xa.get(i), xb.get(i)) {
+                (Some((ta, va)), Some((tb, vb))) if ta == tb => {
+                    if same_bits(va, vb) {
+                        continue;
+                    }
+                    value_divergence(*ta, s, va, vb)
+                }
+                (Some((ta, _)), Some((tb, _))) => Divergence::Sample {
+                    time: (*ta).min(*tb),
+                    what: format!(
+                        "signal {}: sample {} is at t = {ta} in a but at t = {tb} in b",
+                        s.name,
+                        i + 1
+                    ),
+                },
+                (Some((t, _)), None) => Divergence::Sample {
+                    time: *t,
+                    what: format!("signal {}: a has a sample at t = {t} that b lacks", s.name),
+                },
+                (None, Some((t, _))) => Divergence::Sample {
+                    time: *t,
+                    what: format!("signal {}: b has a sample at t = {t} that a lacks", s.name),
+                },
+                (None, None) => break,
+            };
+            if first.as_ref().is_none_or(|f| time_of(&d) < time_of(f)) {
+                first = Some(d);
+            }
+            break;
+        }
+    }
+    Ok(match first {
+        Some(d) => Comparison::Differs(d),
+        None => Comparison::Identical {
+            samples,
+            signals: names.len(),
+        },
+    })
 }
 
 fn time_of(d: &Divergence) -> Time {

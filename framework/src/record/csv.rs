@@ -199,6 +199,9 @@ mod tests {
                     signals: vec![sig("ship/deck.z", ValueType::F64, "m")],
                 },
             ],
+            blocks: Vec::new(),
+            wiring: Vec::new(),
+            overrides: Vec::new(),
         };
         let mut samples = Vec::new();
         for step in 0..7u64 {
@@ -292,6 +295,9 @@ mod tests {
                 period_ns: 1,
                 signals: vec![sig("a,b \"c\"", ValueType::I64, "m")],
             }],
+            blocks: Vec::new(),
+            wiring: Vec::new(),
+            overrides: Vec::new(),
         };
         let r = record_of(header, &[(0, 1, vec![Value::I64(-1)])], completed(1));
         assert_eq!(csv(&r, None).0, "time_s,\"a,b \"\"c\"\" [m]\"\n0.000000001,-1\n");

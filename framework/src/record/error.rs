@@ -35,7 +35,7 @@ pub enum RecordError {
     BadMagic { file: String, found: String },
 
     #[error(
-        "{file}: unsupported record format version {version} (this build reads version {supported}); read it with the shipland that wrote it"
+        "{file}: unsupported record format version {version} (this build reads versions 1 to {supported}); read it with the shipland that wrote it"
     )]
     UnsupportedVersion { file: String, version: u32, supported: u32 },
 

@@ -61,6 +61,9 @@ pub fn all_types_header() -> RecordHeader {
                 signals: vec![sig("ship/deck.z", ValueType::F64, "m")],
             },
         ],
+        blocks: Vec::new(),
+        wiring: Vec::new(),
+        overrides: Vec::new(),
     }
 }
 

@@ -14,8 +14,13 @@ use std::collections::BTreeSet;
 /// The first eight bytes of every record.
 pub const MAGIC: [u8; 8] = *b"SHIPREC\0";
 
-/// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version this build writes. It reads this one and
+/// [`OLDEST_READABLE_VERSION`] onwards (version 1 has no model description:
+/// [`RecordHeader::blocks`], `wiring` and `overrides` are then empty).
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The oldest format version this build reads.
+pub const OLDEST_READABLE_VERSION: u32 = 1;
 
 /// Tag byte that starts a sample (`'S'`).
 pub const TAG_SAMPLE: u8 = 0x53;
@@ -51,6 +56,50 @@ pub struct RecordHeader {
     pub base_step_ns: u64,
     /// The record groups, in the order their indices number them.
     pub groups: Vec<GroupInfo>,
+    /// Every component of the run, in path order (version 2).
+    #[serde(default)]
+    pub blocks: Vec<BlockInfo>,
+    /// What feeds each connected input (version 2): what a replay of a part reads
+    /// its boundary from.
+    #[serde(default)]
+    pub wiring: Vec<WireInfo>,
+    /// Overrides that reached components from outside the graph that declares them
+    /// (enclosing subgraphs, `--set`), in the order applied (version 2): a replay
+    /// applies them to the part again.
+    #[serde(default)]
+    pub overrides: Vec<OverrideInfo>,
+}
+
+/// One component of the run.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlockInfo {
+    pub path: String,
+    pub kind: String,
+    /// Its period, in nanoseconds.
+    pub period_ns: u64,
+}
+
+/// What feeds one input.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireInfo {
+    /// `path.port` of the input.
+    pub input: String,
+    /// `path.port` of the output that feeds it, or `(input) name` for an external
+    /// input of the model.
+    pub source: String,
+}
+
+/// An override applied to a component from outside its own graph.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OverrideInfo {
+    pub component: String,
+    /// The parameter (`a.b` for a nested field), or `rate_hz`.
+    pub key: String,
+    /// Its RON value.
+    pub value: String,
 }
 
 /// Signals sampled together at one period: every sample of a group holds one value
@@ -191,6 +240,9 @@ mod tests {
             master_seed: 7,
             base_step_ns: 1_000_000,
             groups,
+            blocks: Vec::new(),
+            wiring: Vec::new(),
+            overrides: Vec::new(),
         }
     }
 

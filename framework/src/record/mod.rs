@@ -26,7 +26,7 @@
 //! | offset | size | content |
 //! |-------:|-----:|---------|
 //! | 0      | 8    | magic: `SHIPREC\0` (`53 48 49 50 52 45 43 00`) |
-//! | 8      | 4    | format version, `u32` = 1 ([`FORMAT_VERSION`]) |
+//! | 8      | 4    | format version, `u32` = 2 ([`FORMAT_VERSION`]; 1 is read too) |
 //! | 12     | 4    | header length `H`, `u32`, at most 16 MiB ([`MAX_HEADER_LEN`]) |
 //! | 16     | `H`  | header: UTF-8 JSON of a [`RecordHeader`] (no whitespace) |
 //! | 16 + H | …    | zero or more samples, then the end block |
@@ -90,12 +90,13 @@ mod writer;
 #[cfg(test)]
 mod fixture;
 
-pub use compare::{Comparison, Divergence, compare, ulp_distance};
+pub use compare::{Comparison, Divergence, compare, compare_signals, ulp_distance};
 pub use csv::export_csv;
 pub use error::{Part, RecordError};
 pub use format::{
-    EndStatus, FORMAT_VERSION, GroupInfo, MAGIC, MAX_ARRAY_LEN, MAX_GROUPS, MAX_HEADER_LEN, MAX_REASON_LEN,
-    MAX_SCALARS, RecordEnd, RecordHeader, SignalInfo, TAG_END, TAG_SAMPLE, validate_header,
+    BlockInfo, EndStatus, FORMAT_VERSION, GroupInfo, MAGIC, MAX_ARRAY_LEN, MAX_GROUPS, MAX_HEADER_LEN, MAX_REASON_LEN,
+    MAX_SCALARS, OLDEST_READABLE_VERSION, OverrideInfo, RecordEnd, RecordHeader, SignalInfo, TAG_END, TAG_SAMPLE,
+    WireInfo, validate_header,
 };
 pub use glob::glob_match;
 pub use reader::{Record, Sample};

@@ -16,8 +16,8 @@
 use super::codec::{Cursor, Fail, decode_value};
 use super::error::{Part, RecordError, count};
 use super::format::{
-    EndStatus, FORMAT_VERSION, MAGIC, MAX_HEADER_LEN, MAX_REASON_LEN, RecordEnd, RecordHeader, SignalInfo, TAG_END,
-    TAG_SAMPLE, validate_header,
+    EndStatus, FORMAT_VERSION, MAGIC, MAX_HEADER_LEN, MAX_REASON_LEN, OLDEST_READABLE_VERSION, RecordEnd, RecordHeader,
+    SignalInfo, TAG_END, TAG_SAMPLE, validate_header,
 };
 use crate::state::hex;
 use crate::time::Time;
@@ -188,7 +188,7 @@ impl<'a> Parser<'a> {
         let fail = |p: &Self, e| p.fail(e, Part::Header);
         self.c.take(MAGIC.len()).map_err(|e| fail(self, e))?;
         let version = self.c.u32().map_err(|e| fail(self, e))?;
-        if version != FORMAT_VERSION {
+        if !(OLDEST_READABLE_VERSION..=FORMAT_VERSION).contains(&version) {
             return Err(RecordError::UnsupportedVersion {
                 file: self.file.to_string(),
                 version,
@@ -541,10 +541,10 @@ mod tests {
         );
 
         let mut b = bytes.clone();
-        b[8] = 2;
+        b[8] = 3;
         assert_eq!(
             err(&b),
-            "runs/a/record: unsupported record format version 2 (this build reads version 1); read it with the shipland that wrote it"
+            "runs/a/record: unsupported record format version 3 (this build reads versions 1 to 2); read it with the shipland that wrote it"
         );
 
         let mut b = bytes.clone();
