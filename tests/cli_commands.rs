@@ -354,18 +354,31 @@ fn kinds_lists_the_kinds_and_describes_one() {
 
     let sine = ok(&common::shipland(&["kinds", "sine"]));
     assert!(
-        sine.starts_with("sine: Sine source: y = offset + amplitude sin(2π f t + phase)\nparameters (defaults):\n"),
+        sine.starts_with(
+            "sine: Sine source: y = offset + amplitude sin(2π f t + phase) (built in)\n\
+             parameters (name, type [unit] = default, range):\n"
+        ),
         "{sine}"
     );
-    // The defaults the sine's documentation states.
-    for default in [
-        "amplitude: 1.0,",
-        "frequency_hz: 1.0,",
-        "phase_rad: 0.0,",
-        "offset: 0.0,",
-        "unit: \"1\",",
+    // The parameters with the types, units, defaults and ranges the sine's
+    // documentation states, each followed by its description.
+    for (row, description) in [
+        (
+            "amplitude     f64 = 1.0",
+            "The wave's peak deviation from `offset`, in `unit`.",
+        ),
+        ("frequency_hz  f64 [Hz] = 1.0, in [0, inf)", "The wave's frequency."),
+        ("phase_rad     f64 [rad] = 0.0", "The wave's phase at t = 0."),
+        ("offset        f64 = 0.0", "The wave's mean value, in `unit`."),
+        (
+            "unit          string = \"1\"",
+            "The unit of `y` (and of `amplitude` and `offset`); `\"1\"`: dimensionless.",
+        ),
     ] {
-        assert!(sine.lines().any(|l| l.trim() == default), "no `{default}` in\n{sine}");
+        let lines: Vec<&str> = sine.lines().map(str::trim).collect();
+        let at = lines.iter().position(|l| *l == row);
+        assert!(at.is_some(), "no `{row}` in\n{sine}");
+        assert_eq!(lines.get(at.unwrap() + 1), Some(&description), "{sine}");
     }
     let port = |text: &str, dir: &str| -> Vec<String> {
         let line = text

@@ -81,12 +81,18 @@ mod tests {
         }
     }
 
-    /// Every generic kind: its schema reads, names each default, gives units that parse
-    /// and ranges that hold its own defaults.
+    /// Every registered kind, generic and model: its schema reads, names each default,
+    /// describes each parameter, gives units that parse and ranges that hold its own
+    /// defaults.
     #[test]
     fn every_kind_has_a_schema_whose_defaults_are_in_range() {
         let reg = registry();
-        for kind in KINDS {
+        let kinds: Vec<&str> = reg.names().collect();
+        assert!(
+            kinds.len() > KINDS.len(),
+            "the model kinds are registered too: {kinds:?}"
+        );
+        for kind in kinds {
             let k = reg.get(kind).unwrap();
             let schema = k.schema().unwrap_or_else(|e| panic!("{kind}: {e}"));
             for f in &schema.fields {

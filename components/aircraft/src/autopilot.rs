@@ -28,15 +28,25 @@ pub enum VerticalMode {
 }
 
 /// The autopilot's own model of its aircraft (a Piccolo is configured with the
-/// airframe's mass, wing area and drag polar, and the engine's thrust).
+/// airframe's mass, wing area and drag polar, and the engine's thrust). Ranges as
+/// the airframe's and the engine's own.
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AutopilotModel {
+    /// The mass the autopilot assumes, airframe and fuel.
+    #[schemars(extend("unit" = "kg", "range" = "[0.01, 1000]"))]
     pub mass_kg: f64,
+    /// The reference wing area S the autopilot assumes.
+    #[schemars(extend("unit" = "m²", "range" = "[0.001, 100]"))]
     pub wing_area_m2: f64,
+    /// The zero-lift drag coefficient C_D0 the autopilot assumes.
+    #[schemars(extend("range" = "[0, 1]"))]
     pub cd0: f64,
+    /// The induced-drag factor k the autopilot assumes, of the polar C_D = C_D0 + k C_L².
+    #[schemars(extend("range" = "[0, 1]"))]
     pub k_induced: f64,
-    /// Steady thrust at full throttle; the model's engine map is T = T_max δT².
+    /// The steady full-throttle thrust the autopilot assumes; its engine map is T = T_max δT².
+    #[schemars(extend("unit" = "N", "range" = "(0, 20000]"))]
     pub thrust_max_n: f64,
 }
 
@@ -44,39 +54,75 @@ pub struct AutopilotModel {
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AutopilotParams {
+    /// What the vertical command means: a climb rate or a pitch rate.
     pub vertical_mode: VerticalMode,
-    /// Time constant τ of the turn-rate response, s, > 0.
+    /// Time constant τ of the turn-rate response.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub turn_tau_s: f64,
-    /// Bank limit φ_max, deg, within (0, 80).
+    /// Bank limit φ_max.
+    #[schemars(extend("unit" = "deg", "range" = "[1, 80]"))]
     pub phi_max_deg: f64,
-    /// Roll-rate limit, deg/s, > 0.
+    /// Roll-rate limit.
+    ///
+    /// Up to 1000°/s; an aerobatic aircraft rolls at 400°/s.
+    #[schemars(extend("unit" = "deg/s", "range" = "(0, 1000]"))]
     pub roll_rate_max_deg_s: f64,
-    /// Natural frequency ω of the vertical loop, rad/s, > 0.
+    /// Natural frequency ω of the vertical loop.
+    ///
+    /// Up to 20 rad/s, above any airframe's short-period mode.
+    #[schemars(extend("unit" = "rad/s", "range" = "(0, 20]"))]
     pub vertical_omega_rad_s: f64,
-    /// Damping ratio ζ of the vertical loop, > 0.
+    /// Damping ratio ζ of the vertical loop.
+    #[schemars(extend("range" = "(0, 5]"))]
     pub vertical_zeta: f64,
-    /// Limit on the climb-rate command (both ways), m/s, > 0.
+    /// Limit on the climb-rate command, both ways.
+    #[schemars(extend("unit" = "m/s", "range" = "(0, 50]"))]
     pub climb_rate_max_mps: f64,
-    /// Largest altitude error the vertical loop acts on (anti-windup), m, > 0.
+    /// Largest altitude error the vertical loop acts on (anti-windup).
+    #[schemars(extend("unit" = "m", "range" = "(0, 1000]"))]
     pub altitude_error_max_m: f64,
-    /// Time constant τ of the airspeed response, s, > 0.
+    /// Time constant τ of the airspeed response.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub airspeed_tau_s: f64,
-    /// Integral time of the airspeed loop (corrects the model's errors), s, > 0;
+    /// Integral time of the airspeed loop, which corrects the model's errors.
+    ///
     /// `None` turns the integrator off.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub airspeed_integral_time_s: Option<f64>,
-    /// Range the airspeed command is clamped to, m/s.
+    /// Lowest airspeed command (commands are clamped to it).
+    ///
+    /// Within the airframe's range, 1–150 m/s; below `airspeed_max_mps`.
+    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
     pub airspeed_min_mps: f64,
+    /// Highest airspeed command (commands are clamped to it).
+    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
     pub airspeed_max_mps: f64,
-    /// Load-factor limits and rate limit, 1 and 1/s.
+    /// Lowest load-factor command.
+    ///
+    /// Within an aerobatic aircraft's −5 to +10; below `n_z_max`.
+    #[schemars(extend("range" = "[-5, 10]"))]
     pub n_z_min: f64,
+    /// Highest load-factor command.
+    #[schemars(extend("range" = "[-5, 10]"))]
     pub n_z_max: f64,
+    /// Rate limit on the load-factor command.
+    #[schemars(extend("unit" = "1/s", "range" = "(0, 100]"))]
     pub n_z_rate_max_per_s: f64,
-    /// Throttle limits (within [0, 1]) and rate limit, 1 and 1/s.
+    /// Lowest throttle command.
+    ///
+    /// Below `delta_t_max`.
+    #[schemars(extend("range" = "[0, 1]"))]
     pub delta_t_min: f64,
+    /// Highest throttle command.
+    #[schemars(extend("range" = "[0, 1]"))]
     pub delta_t_max: f64,
+    /// Rate limit on the throttle command.
+    #[schemars(extend("unit" = "1/s", "range" = "(0, 100]"))]
     pub delta_t_rate_max_per_s: f64,
-    /// Time without a new command, after at least one, that declares the link lost, s, > 0.
+    /// Time without a new command, after at least one, that declares the link lost.
+    #[schemars(extend("unit" = "s", "range" = "(0, 3600]"))]
     pub lost_link_timeout_s: f64,
+    /// The autopilot's own model of its aircraft.
     pub model: AutopilotModel,
 }
 
@@ -308,7 +354,7 @@ impl Kind for Autopilot {
     }
 
     fn build(p: AutopilotParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        check_params(&p)?;
+        check_limits(&p)?;
         let dt = b.dt_s();
         let (w, z) = (p.vertical_omega_rad_s, p.vertical_zeta);
         let inputs = Inputs {
@@ -389,122 +435,17 @@ impl Kind for Autopilot {
     }
 }
 
-/// Checks autopilot parameters (the messages name the parameter and its role).
-pub fn check_params(p: &AutopilotParams) -> Result<(), String> {
-    check::positive("turn_tau_s", p.turn_tau_s, "s", "the turn-rate loop's time constant")?;
-    check::within("phi_max_deg", p.phi_max_deg, 1.0, 80.0, "deg", "the bank limit")?;
-    check::positive(
-        "roll_rate_max_deg_s",
-        p.roll_rate_max_deg_s,
-        "deg/s",
-        "the roll-rate limit",
-    )?;
-    check::positive(
-        "vertical_omega_rad_s",
-        p.vertical_omega_rad_s,
-        "rad/s",
-        "the vertical loop's natural frequency",
-    )?;
-    check::positive(
-        "vertical_zeta",
-        p.vertical_zeta,
-        "1",
-        "the vertical loop's damping ratio",
-    )?;
-    check::positive(
-        "climb_rate_max_mps",
-        p.climb_rate_max_mps,
-        "m/s",
-        "the climb-rate command limit",
-    )?;
-    check::positive(
-        "altitude_error_max_m",
-        p.altitude_error_max_m,
-        "m",
-        "the largest altitude error the vertical loop acts on",
-    )?;
-    check::positive(
-        "airspeed_tau_s",
-        p.airspeed_tau_s,
-        "s",
-        "the airspeed loop's time constant",
-    )?;
-    if let Some(ti) = p.airspeed_integral_time_s {
-        check::positive(
-            "airspeed_integral_time_s",
-            ti,
-            "s",
-            "the airspeed integrator's time (None turns it off)",
-        )?;
-    }
-    check::positive(
-        "airspeed_min_mps",
-        p.airspeed_min_mps,
-        "m/s",
-        "the lowest airspeed command",
-    )?;
-    check::finite("airspeed_max_mps", p.airspeed_max_mps, "the highest airspeed command")?;
+/// Refuses limits in the wrong order (the schema checked each number against its
+/// range).
+fn check_limits(p: &AutopilotParams) -> Result<(), String> {
     check::ordered(
         "airspeed_min_mps",
         p.airspeed_min_mps,
         "airspeed_max_mps",
         p.airspeed_max_mps,
     )?;
-    check::finite("n_z_min", p.n_z_min, "the lowest load factor command")?;
-    check::finite("n_z_max", p.n_z_max, "the highest load factor command")?;
     check::ordered("n_z_min", p.n_z_min, "n_z_max", p.n_z_max)?;
-    check::positive(
-        "n_z_rate_max_per_s",
-        p.n_z_rate_max_per_s,
-        "1/s",
-        "the load-factor rate limit",
-    )?;
-    check::within(
-        "delta_t_min",
-        p.delta_t_min,
-        0.0,
-        1.0,
-        "1",
-        "the lowest throttle command",
-    )?;
-    check::within(
-        "delta_t_max",
-        p.delta_t_max,
-        0.0,
-        1.0,
-        "1",
-        "the highest throttle command",
-    )?;
-    check::ordered("delta_t_min", p.delta_t_min, "delta_t_max", p.delta_t_max)?;
-    check::positive(
-        "delta_t_rate_max_per_s",
-        p.delta_t_rate_max_per_s,
-        "1/s",
-        "the throttle rate limit",
-    )?;
-    check::positive(
-        "lost_link_timeout_s",
-        p.lost_link_timeout_s,
-        "s",
-        "how long without a command before the link counts as lost",
-    )?;
-    let m = &p.model;
-    check::positive(
-        "model.mass_kg",
-        m.mass_kg,
-        "kg",
-        "the autopilot's model of the aircraft's mass",
-    )?;
-    check::positive("model.wing_area_m2", m.wing_area_m2, "m²", "the model's wing area")?;
-    check::non_negative("model.cd0", m.cd0, "1", "the model's zero-lift drag coefficient")?;
-    check::non_negative("model.k_induced", m.k_induced, "1", "the model's induced-drag factor")?;
-    check::positive(
-        "model.thrust_max_n",
-        m.thrust_max_n,
-        "N",
-        "the model's full-throttle thrust",
-    )?;
-    Ok(())
+    check::ordered("delta_t_min", p.delta_t_min, "delta_t_max", p.delta_t_max)
 }
 
 impl Autopilot {
@@ -845,11 +786,11 @@ mod tests {
         let cases = [
             (
                 "(turn_tau_s: 0.0)",
-                "turn_tau_s must be > 0 s (got 0); the turn-rate loop's time constant",
+                "turn_tau_s must be within (0, 10000] s (got 0); time constant τ of the turn-rate response",
             ),
             (
                 "(phi_max_deg: 90.0)",
-                "phi_max_deg must be within [1, 80] deg (got 90); the bank limit",
+                "phi_max_deg must be within [1, 80] deg (got 90); bank limit φ_max",
             ),
             (
                 "(n_z_min: 3.0)",
@@ -857,11 +798,12 @@ mod tests {
             ),
             (
                 "(airspeed_integral_time_s: -1.0)",
-                "airspeed_integral_time_s must be > 0 s (got -1); the airspeed integrator's time (None turns it off)",
+                "airspeed_integral_time_s must be within (0, 10000] s (got -1); integral time of the airspeed loop, which \
+                 corrects the model's errors",
             ),
             (
                 "(model: (mass_kg: 0.0, wing_area_m2: 0.58, cd0: 0.035, k_induced: 0.04, thrust_max_n: 40.0))",
-                "model.mass_kg must be > 0 kg (got 0); the autopilot's model of the aircraft's mass",
+                "model.mass_kg must be within [0.01, 1000] kg (got 0); the mass the autopilot assumes, airframe and fuel",
             ),
         ];
         for (params, want) in cases {

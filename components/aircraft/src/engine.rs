@@ -6,7 +6,6 @@
 //! the lag.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -16,16 +15,30 @@ use shipland_framework::value::Value;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EngineParams {
-    /// Thrust at full throttle and full shaft speed, N, > 0.
+    /// Thrust at full throttle and full shaft speed.
+    ///
+    /// Up to 20 kN: twice the weight of the heaviest aircraft the airframe takes (1 t).
+    #[schemars(extend("unit" = "N", "range" = "(0, 20000]"))]
     pub thrust_max_n: f64,
-    /// Engine lag t_δ, s, > 0.
+    /// Engine lag t_δ.
+    ///
+    /// 0.2–0.5 s for a model engine, a few seconds for a small turbine.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10]"))]
     pub t_delta_s: f64,
-    /// Shaft speed per unit throttle k_δ (the full-throttle speed n_max), rev/s, > 0.
+    /// Shaft speed per unit throttle k_δ, the full-throttle speed n_max.
+    ///
+    /// Up to 2000 rev/s (120 000 rpm, a small turbine's spool).
+    #[schemars(extend("unit" = "rev/s", "range" = "(0, 2000]"))]
     pub k_delta_rev_s: f64,
-    /// Fuel flow C_s at full throttle (full power), kg/s, ≥ 0.
+    /// Fuel flow C_s at full throttle (full power).
+    ///
+    /// Up to 1 kg/s, ten times what a small turbojet for a 1 t aircraft burns.
+    #[schemars(extend("unit" = "kg/s", "range" = "[0, 1]"))]
     pub fuel_flow_max_kg_s: f64,
-    /// Throttle the engine has been running at before t = 0 (it starts in steady
-    /// state at that throttle), within [0, 1].
+    /// Throttle the engine has been running at before t = 0.
+    ///
+    /// It starts in steady state at that throttle.
+    #[schemars(extend("range" = "[0, 1]"))]
     pub initial_delta_t: f64,
 }
 
@@ -117,7 +130,7 @@ impl Kind for Engine {
     }
 
     fn build(p: EngineParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        check_params(&p)?;
+        // The schema checked every number against its range.
         let delta_t = b.input::<f64>("delta_t", "1", "throttle, 0…1");
         let cut = b.optional_input::<bool>("cut", "1", "engine cut: stops the engine for good", Value::Bool(false));
         let thrust = b.output::<f64>("thrust", "N", "propeller thrust");
@@ -139,33 +152,6 @@ impl Kind for Engine {
             fuel_flow,
         }))
     }
-}
-
-/// Checks engine parameters (the messages name the parameter and its role).
-pub fn check_params(p: &EngineParams) -> Result<(), String> {
-    check::positive("thrust_max_n", p.thrust_max_n, "N", "the thrust at full throttle")?;
-    check::positive("t_delta_s", p.t_delta_s, "s", "the engine lag t_δ")?;
-    check::positive(
-        "k_delta_rev_s",
-        p.k_delta_rev_s,
-        "rev/s",
-        "the shaft speed at full throttle",
-    )?;
-    check::non_negative(
-        "fuel_flow_max_kg_s",
-        p.fuel_flow_max_kg_s,
-        "kg/s",
-        "the fuel flow at full throttle",
-    )?;
-    check::within(
-        "initial_delta_t",
-        p.initial_delta_t,
-        0.0,
-        1.0,
-        "1",
-        "the throttle the engine runs at before t = 0",
-    )?;
-    Ok(())
 }
 
 impl Component for Engine {
@@ -288,15 +274,15 @@ mod tests {
         let cases = [
             (
                 "(t_delta_s: 0.0)",
-                "t_delta_s must be > 0 s (got 0); the engine lag t_δ",
+                "t_delta_s must be within (0, 10] s (got 0); engine lag t_δ",
             ),
             (
                 "(initial_delta_t: 1.5)",
-                "initial_delta_t must be within [0, 1] (got 1.5); the throttle the engine runs at before t = 0",
+                "initial_delta_t must be within [0, 1] (got 1.5); throttle the engine has been running at before t = 0",
             ),
             (
                 "(fuel_flow_max_kg_s: -0.1)",
-                "fuel_flow_max_kg_s must be ≥ 0 kg/s (got -0.1); the fuel flow at full throttle",
+                "fuel_flow_max_kg_s must be within [0, 1] kg/s (got -0.1); fuel flow C_s at full throttle (full power)",
             ),
         ];
         for (params, want) in cases {

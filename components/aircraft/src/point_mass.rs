@@ -9,7 +9,6 @@
 
 use crate::aero::{self, Aero, G};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -20,29 +19,61 @@ use shipland_framework::value::Value;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointMassParams {
-    /// Mass at t = 0 (airframe and fuel), kg, > 0.
+    /// Mass at t = 0, airframe and fuel.
+    ///
+    /// From a 10 g micro air vehicle to a 1 t aircraft; a lighter one would divide
+    /// its thrust and lift by almost nothing.
+    #[schemars(extend("unit" = "kg", "range" = "[0.01, 1000]"))]
     pub mass_kg: f64,
-    /// Reference wing area S, m², > 0.
+    /// Reference wing area S.
+    #[schemars(extend("unit" = "m²", "range" = "[0.001, 100]"))]
     pub wing_area_m2: f64,
-    /// Zero-lift drag coefficient C_D0, ≥ 0.
+    /// Zero-lift drag coefficient C_D0.
+    ///
+    /// 0.02–0.05 for a clean small UAV; 1 is a flat plate's.
+    #[schemars(extend("range" = "[0, 1]"))]
     pub cd0: f64,
-    /// Induced-drag factor k of the polar C_D = C_D0 + k C_L², ≥ 0.
+    /// Induced-drag factor k of the polar C_D = C_D0 + k C_L².
+    ///
+    /// k = 1/(π e AR): 0.64 for a wing of aspect ratio 1 with e = 0.5, so 1 covers
+    /// any wing.
+    #[schemars(extend("range" = "[0, 1]"))]
     pub k_induced: f64,
-    /// Largest lift coefficient C_Lmax, > 0.
+    /// Largest lift coefficient C_Lmax.
+    ///
+    /// 1–1.6 for a plain wing, up to 3 with high-lift devices.
+    #[schemars(extend("range" = "(0, 3]"))]
     pub cl_max: f64,
-    /// Most negative lift coefficient C_Lmin, ≤ 0.
+    /// Most negative lift coefficient C_Lmin, at the inverted stall.
+    ///
+    /// At most ten times C_Lmax in size (checked in `build`).
+    #[schemars(extend("range" = "[-3, 0]"))]
     pub cl_min: f64,
-    /// Lift-curve slope a of C_L = a (α − α_0), per rad, > 0.
+    /// Lift-curve slope a of C_L = a (α − α_0).
+    ///
+    /// 2π for a thin airfoil, 2π AR/(AR + 2) for a finite wing: 2.1 at aspect
+    /// ratio 1.
+    #[schemars(extend("unit" = "1/rad", "range" = "[0.5, 8]"))]
     pub cl_alpha_per_rad: f64,
-    /// Zero-lift angle of attack α_0 relative to the fuselage datum, deg, within ±20.
+    /// Zero-lift angle of attack α_0, relative to the fuselage datum.
+    #[schemars(extend("unit" = "deg", "range" = "[-20, 20]"))]
     pub alpha_zero_lift_deg: f64,
-    /// Position at t = 0 in {U}, m.
+    /// Position at t = 0 in {U}.
+    #[schemars(extend("unit" = "m", "range" = "[-1e7, 1e7]"))]
     pub position_m: Vec3,
-    /// Airspeed at t = 0, m/s, ≥ 1.
+    /// Airspeed at t = 0.
+    ///
+    /// From the model's 1 m/s floor (its equations divide by V) to 150 m/s, Mach
+    /// 0.44: the polar holds no compressibility.
+    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
     pub airspeed_mps: f64,
-    /// Air-relative flight-path angle γ at t = 0, deg, within ±80.
+    /// Air-relative flight-path angle γ at t = 0.
+    ///
+    /// Within ±80°: the heading equation divides by cos γ.
+    #[schemars(extend("unit" = "deg", "range" = "[-80, 80]"))]
     pub gamma_deg: f64,
-    /// Air-relative heading μ at t = 0, deg, counter-clockwise from East.
+    /// Air-relative heading μ at t = 0, counter-clockwise from East.
+    #[schemars(extend("unit" = "deg", "range" = "[-360, 360]"))]
     pub mu_deg: f64,
 }
 
@@ -222,28 +253,14 @@ impl Kind for PointMassAircraft {
     }
 
     fn build(p: PointMassParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
+        // The schema checked every number against its range (airspeed ≥ the 1 m/s
+        // floor, |γ| ≤ 80°); `airframe` checks what relates two of them.
         let aero = airframe(&p)?;
-        let position = check::finite3("position_m", p.position_m, "the position in {U} at t = 0")?;
-        let v0 = check::positive("airspeed_mps", p.airspeed_mps, "m/s", "the airspeed at t = 0")?;
-        if v0 < AIRSPEED_FLOOR_MPS {
-            return Err(format!(
-                "airspeed_mps must be ≥ {AIRSPEED_FLOOR_MPS} m/s (got {v0}); the point-mass model needs forward flight"
-            ));
-        }
-        let gamma_deg = check::within(
-            "gamma_deg",
-            p.gamma_deg,
-            -GAMMA_LIMIT_DEG,
-            GAMMA_LIMIT_DEG,
-            "deg",
-            "the flight-path angle at t = 0 (the heading is undefined in vertical flight)",
-        )?;
-        let mu_deg = check::finite("mu_deg", p.mu_deg, "the heading at t = 0, counter-clockwise from East")?;
         let mut xi = [0.0; 7];
-        xi[X..=Z].copy_from_slice(&position);
-        xi[V] = v0;
-        xi[GAMMA] = gamma_deg.to_radians();
-        xi[MU] = math::wrap_pi(mu_deg.to_radians());
+        xi[X..=Z].copy_from_slice(&p.position_m);
+        xi[V] = p.airspeed_mps;
+        xi[GAMMA] = p.gamma_deg.to_radians();
+        xi[MU] = math::wrap_pi(p.mu_deg.to_radians());
         xi[M] = p.mass_kg;
 
         let n_z = b.input::<f64>("n_z", "1", "normal load factor asked for (lift / weight)");
@@ -287,48 +304,25 @@ impl Kind for PointMassAircraft {
     }
 }
 
-/// Checks the airframe part of `p` and returns its aerodynamics.
+/// The aerodynamics of the airframe part of `p`, refused when C_Lmin is more than
+/// ten times C_Lmax in size. Each number is taken as the kind's schema admits it
+/// (the kind checks them before `build`; the shipped files are in range).
 pub fn airframe(p: &PointMassParams) -> Result<Aero, String> {
-    check::positive(
-        "mass_kg",
-        p.mass_kg,
-        "kg",
-        "the aircraft's mass at t = 0, fuel included",
-    )?;
-    let s = check::positive("wing_area_m2", p.wing_area_m2, "m²", "the reference wing area S")?;
-    let cd0 = check::non_negative("cd0", p.cd0, "1", "the zero-lift drag coefficient C_D0")?;
-    let k = check::non_negative("k_induced", p.k_induced, "1", "the induced-drag factor k = 1/(π e AR)")?;
-    let cl_max = check::positive("cl_max", p.cl_max, "1", "the largest lift coefficient C_Lmax")?;
-    let cl_min = check::within(
-        "cl_min",
-        p.cl_min,
-        -cl_max * 10.0,
-        0.0,
-        "1",
-        "the most negative lift coefficient (inverted stall), ≤ 0",
-    )?;
-    let a = check::positive(
-        "cl_alpha_per_rad",
-        p.cl_alpha_per_rad,
-        "1/rad",
-        "the lift-curve slope a",
-    )?;
-    let a0 = check::within(
-        "alpha_zero_lift_deg",
-        p.alpha_zero_lift_deg,
-        -20.0,
-        20.0,
-        "deg",
-        "the zero-lift angle of attack",
-    )?;
+    if p.cl_min < -10.0 * p.cl_max {
+        return Err(format!(
+            "cl_min ({}) must be at least -10 × cl_max ({}); the most negative lift coefficient, at the inverted stall",
+            p.cl_min,
+            -10.0 * p.cl_max
+        ));
+    }
     Ok(Aero {
-        wing_area_m2: s,
-        cd0,
-        k_induced: k,
-        cl_max,
-        cl_min,
-        cl_alpha_per_rad: a,
-        alpha_zero_lift_rad: a0.to_radians(),
+        wing_area_m2: p.wing_area_m2,
+        cd0: p.cd0,
+        k_induced: p.k_induced,
+        cl_max: p.cl_max,
+        cl_min: p.cl_min,
+        cl_alpha_per_rad: p.cl_alpha_per_rad,
+        alpha_zero_lift_rad: p.alpha_zero_lift_deg.to_radians(),
     })
 }
 
@@ -726,20 +720,24 @@ mod tests {
         let cases = [
             (
                 "(mass_kg: -1.0)",
-                "mass_kg must be > 0 kg (got -1); the aircraft's mass at t = 0, fuel included",
+                "mass_kg must be within [0.01, 1000] kg (got -1); mass at t = 0, airframe and fuel",
             ),
             (
                 "(gamma_deg: 85.0)",
-                "gamma_deg must be within [-80, 80] deg (got 85); the flight-path angle at t = 0 (the heading is \
-                 undefined in vertical flight)",
+                "gamma_deg must be within [-80, 80] deg (got 85); air-relative flight-path angle γ at t = 0",
             ),
             (
                 "(airspeed_mps: 0.5)",
-                "airspeed_mps must be ≥ 1 m/s (got 0.5); the point-mass model needs forward flight",
+                "airspeed_mps must be within [1, 150] m/s (got 0.5); airspeed at t = 0",
             ),
             (
                 "(cl_min: 0.5)",
-                "cl_min must be within [-12, 0] (got 0.5); the most negative lift coefficient (inverted stall), ≤ 0",
+                "cl_min must be within [-3, 0] (got 0.5); most negative lift coefficient C_Lmin, at the inverted stall",
+            ),
+            (
+                "(cl_max: 0.1, cl_min: -2.0)",
+                "cl_min (-2) must be at least -10 × cl_max (-1); the most negative lift coefficient, at the inverted \
+                 stall",
             ),
         ];
         for (params, want) in cases {

@@ -1,6 +1,7 @@
 //! Every kind of the crate: registered under its name with its default rate, builds
-//! from its shipped parameter file alone, refuses an unknown parameter by name, and
-//! restores its own saved state (and refuses trailing bytes).
+//! from its shipped parameter file alone, refuses an unknown parameter by name and
+//! a value outside the model's range, and restores its own saved state (and refuses
+//! trailing bytes).
 
 use shipland_framework::harness::Harness;
 
@@ -36,6 +37,46 @@ fn every_kind_refuses_an_unknown_parameter() {
             err.starts_with("parameters: ") && err.contains("no_such_param"),
             "{kind}: {err}"
         );
+    }
+}
+
+/// Values an adversarial review found to crash or panic a simulation (a NaN in the
+/// lift's clamp, an overflow of the drag or the speed): each is refused when the
+/// kind is built, naming its rule and what it is.
+#[test]
+fn values_that_would_break_the_model_are_refused_at_build() {
+    let reg = shipland_aircraft::registry();
+    let cases = [
+        (
+            "point_mass_aircraft",
+            "(k_induced: 1e308)",
+            "k_induced must be within [0, 1] (got 1e308); induced-drag factor k of the polar C_D = C_D0 + k C_L²",
+        ),
+        (
+            "point_mass_aircraft",
+            "(airspeed_mps: 1e80)",
+            "airspeed_mps must be within [1, 150] m/s (got 1e80); airspeed at t = 0",
+        ),
+        (
+            "point_mass_aircraft",
+            "(mass_kg: 1e-320)",
+            "mass_kg must be within [0.01, 1000] kg (got 1e-320); mass at t = 0, airframe and fuel",
+        ),
+        (
+            "point_mass_aircraft",
+            "(cd0: 1e308)",
+            "cd0 must be within [0, 1] (got 1e308); zero-lift drag coefficient C_D0",
+        ),
+        (
+            "engine",
+            "(thrust_max_n: 1e308)",
+            "thrust_max_n must be within (0, 20000] N (got 1e308); thrust at full throttle and full shaft speed",
+        ),
+    ];
+    for (kind, params, want) in cases {
+        let rate = KINDS.iter().find(|k| k.0 == kind).unwrap().1;
+        let err = Harness::new(&reg, kind, params, rate).err();
+        assert_eq!(err.as_deref(), Some(want), "{kind} {params}");
     }
 }
 

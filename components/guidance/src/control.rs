@@ -27,7 +27,6 @@
 
 use crate::geometry::{SerretFrenet, dot};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::Vec3;
 
 /// Standard gravity, m/s² (CONVENTIONS.md).
@@ -37,18 +36,28 @@ pub const G: f64 = 9.80665;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LateralDesign {
-    /// Natural frequency ω of the closed loop's dominant pair, rad/s, > 0.
+    /// Natural frequency ω of the closed loop's dominant pair.
+    ///
+    /// Several times below the turn-rate loop's 1/τ.
+    #[schemars(extend("unit" = "rad/s", "range" = "(0, 10]"))]
     pub bandwidth_rad_s: f64,
-    /// Its damping ratio ζ, > 0.
+    /// Damping ratio ζ of the dominant pair.
+    #[schemars(extend("range" = "(0, 5]"))]
     pub damping: f64,
-    /// The integrator's closed-loop pole ω_i, rad/s, ≥ 0 (0: no integral action).
+    /// The integrator's closed-loop pole ω_i (0: no integral action).
+    #[schemars(extend("unit" = "rad/s", "range" = "[0, 10]"))]
     pub integral_rad_s: f64,
-    /// The integrator runs only while |y| is within this, m, > 0: it is there to
-    /// trim a steady bias near the line, not to remember a capture's transient.
+    /// Cross-track error |y| within which the integrator runs.
+    ///
+    /// It is there to trim a steady bias near the line, not to remember a
+    /// capture's transient.
+    #[schemars(extend("unit" = "m", "range" = "(0, 10000]"))]
     pub integral_band_m: f64,
-    /// Largest cross-track rate the proportional term asks for, m/s, > 0: far
-    /// from the line the UAV closes on it at this rate instead of turning square
-    /// to it.
+    /// Largest cross-track rate the proportional term asks for.
+    ///
+    /// Far from the line the UAV closes on it at this rate instead of turning
+    /// square to it.
+    #[schemars(extend("unit" = "m/s", "range" = "(0, 150]"))]
     pub intercept_rate_max_mps: f64,
 }
 
@@ -56,16 +65,23 @@ pub struct LateralDesign {
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VerticalDesign {
-    /// Natural frequency ω of the closed loop, rad/s, > 0.
+    /// Natural frequency ω of the closed loop.
+    ///
+    /// Several times below the climb-rate loop's ω.
+    #[schemars(extend("unit" = "rad/s", "range" = "(0, 10]"))]
     pub bandwidth_rad_s: f64,
-    /// Its damping ratio ζ, > 0.
+    /// Damping ratio ζ of the closed loop.
+    #[schemars(extend("range" = "(0, 5]"))]
     pub damping: f64,
-    /// The derivative gain k_d, ≥ 0 (dimensionless): divides what disturbs the
-    /// climb rate (a vertical gust the autopilot, holding its air-relative climb
-    /// rate, lets through) by 1 + k_d, at the price of passing the altitude
-    /// filter's rate noise to the command.
+    /// The derivative gain k_d (0: a PI).
+    ///
+    /// Divides what disturbs the climb rate (a vertical gust the autopilot,
+    /// holding its air-relative climb rate, lets through) by 1 + k_d, at the
+    /// price of passing the altitude filter's rate noise to the command.
+    #[schemars(extend("range" = "[0, 100]"))]
     pub derivative_gain: f64,
-    /// Limit on the climb-rate command (both ways), m/s, > 0.
+    /// Limit on the climb-rate command, both ways.
+    #[schemars(extend("unit" = "m/s", "range" = "(0, 50]"))]
     pub climb_rate_max_mps: f64,
 }
 
@@ -84,22 +100,6 @@ pub enum CutRule {
 }
 
 impl CutRule {
-    pub fn check(&self) -> Result<(), String> {
-        match *self {
-            CutRule::Distance(d) => check::non_negative(
-                "cut.Distance",
-                d,
-                "m",
-                "the distance to the net at which the engine is cut",
-            )
-            .map(|_| ()),
-            CutRule::TimeToGo(t) => {
-                check::non_negative("cut.TimeToGo", t, "s", "the time to go at which the engine is cut").map(|_| ())
-            }
-            CutRule::Never => Ok(()),
-        }
-    }
-
     /// Whether the engine is cut at `distance_m` along-track from the net,
     /// closing on it at `closure_mps` (relative to the net, along the track).
     pub fn cuts(&self, distance_m: f64, closure_mps: f64) -> bool {
@@ -140,39 +140,16 @@ pub struct LateralLaw {
 }
 
 impl LateralLaw {
-    pub fn new(d: &LateralDesign) -> Result<LateralLaw, String> {
-        let w = check::positive(
-            "lateral.bandwidth_rad_s",
-            d.bandwidth_rad_s,
-            "rad/s",
-            "the lateral loop's natural frequency (several times below the turn-rate loop's 1/τ)",
-        )?;
-        let z = check::positive("lateral.damping", d.damping, "1", "the lateral loop's damping ratio")?;
-        let wi = check::non_negative(
-            "lateral.integral_rad_s",
-            d.integral_rad_s,
-            "rad/s",
-            "the lateral integrator's pole (0 turns it off)",
-        )?;
-        let vmax = check::positive(
-            "lateral.intercept_rate_max_mps",
-            d.intercept_rate_max_mps,
-            "m/s",
-            "the largest cross-track rate asked for when far from the line",
-        )?;
-        let band = check::positive(
-            "lateral.integral_band_m",
-            d.integral_band_m,
-            "m",
-            "the cross-track error within which the integrator runs",
-        )?;
-        Ok(LateralLaw {
+    /// The gains of design `d` (its numbers within the ranges of the schema).
+    pub fn new(d: &LateralDesign) -> LateralLaw {
+        let (w, z, wi) = (d.bandwidth_rad_s, d.damping, d.integral_rad_s);
+        LateralLaw {
             k_p: w * w + 2.0 * z * w * wi,
             k_d: 2.0 * z * w + wi,
             k_i: w * w * wi,
-            intercept_rate_max_mps: vmax,
-            integral_band_m: band,
-        })
+            intercept_rate_max_mps: d.intercept_rate_max_mps,
+            integral_band_m: d.integral_band_m,
+        }
     }
 
     /// The turn-rate command [rad/s] for cross-track error `y` [m] (left
@@ -225,32 +202,15 @@ pub struct VerticalLaw {
 }
 
 impl VerticalLaw {
-    pub fn new(d: &VerticalDesign) -> Result<VerticalLaw, String> {
-        let w = check::positive(
-            "vertical.bandwidth_rad_s",
-            d.bandwidth_rad_s,
-            "rad/s",
-            "the vertical loop's natural frequency (several times below the climb-rate loop's ω)",
-        )?;
-        let z = check::positive("vertical.damping", d.damping, "1", "the vertical loop's damping ratio")?;
-        let k_d = check::non_negative(
-            "vertical.derivative_gain",
-            d.derivative_gain,
-            "1",
-            "the vertical loop's derivative gain (0: a PI)",
-        )?;
-        let c_max = check::positive(
-            "vertical.climb_rate_max_mps",
-            d.climb_rate_max_mps,
-            "m/s",
-            "the limit on the climb-rate command",
-        )?;
-        Ok(VerticalLaw {
+    /// The gains of design `d` (its numbers within the ranges of the schema).
+    pub fn new(d: &VerticalDesign) -> VerticalLaw {
+        let (w, z, k_d) = (d.bandwidth_rad_s, d.damping, d.derivative_gain);
+        VerticalLaw {
             k_p: 2.0 * z * w * (1.0 + k_d),
             k_i: w * w * (1.0 + k_d),
             k_d,
-            climb_rate_max_mps: c_max,
-        })
+            climb_rate_max_mps: d.climb_rate_max_mps,
+        }
     }
 
     /// The climb-rate command [m/s] for height `e` [m] above the line of frame
@@ -284,7 +244,6 @@ mod tests {
             intercept_rate_max_mps: 6.0,
             integral_band_m: 100.0,
         })
-        .unwrap()
     }
 
     /// Polynomial roots' real parts via the Routh array: all positive first
@@ -410,8 +369,7 @@ mod tests {
             damping: 0.9,
             derivative_gain: 0.0,
             climb_rate_max_mps: 5.0,
-        })
-        .unwrap();
+        });
         let (sg, cg) = math::sin_cos(6f64.to_radians());
         let f = SerretFrenet::along([cg, 0.0, -sg]).unwrap();
         let w = [10.0 * cg, 0.0, -10.0 * sg];
@@ -433,9 +391,5 @@ mod tests {
         // Not closing: never by time.
         assert!(!CutRule::TimeToGo(1.2).cuts(1.0, -1.0));
         assert!(!CutRule::Never.cuts(0.0, 10.0));
-        assert_eq!(
-            CutRule::Distance(-1.0).check().unwrap_err(),
-            "cut.Distance must be ≥ 0 m (got -1); the distance to the net at which the engine is cut"
-        );
     }
 }

@@ -10,47 +10,29 @@
 //! for (this is how the DGPS latency is compensated) without changing the filter.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 
 /// A constant-velocity tracker's tuning (per axis, every axis alike).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TrackerParams {
-    /// Standard deviation of one position measurement, m, > 0 (the filter takes it
-    /// as white: slowly wandering errors pass through it as a bias).
+    /// Standard deviation of one position measurement.
+    ///
+    /// The filter takes it as white: slowly wandering errors pass through it as
+    /// a bias.
+    #[schemars(extend("unit" = "m", "range" = "[0.001, 100]"))]
     pub measurement_sigma_m: f64,
-    /// Power spectral density q of the white acceleration the model allows,
-    /// m²/s³, > 0. With measurements every T s of variance R, the filter's
-    /// steady-state bandwidth is about ω = (q / (R T))^¼ rad/s.
+    /// Power spectral density q of the white acceleration the model allows.
+    ///
+    /// Larger follows manoeuvres faster. With measurements every T s of variance
+    /// R, the filter's steady-state bandwidth is about ω = (q / (R T))^¼ rad/s.
+    #[schemars(extend("unit" = "m²/s³", "range" = "(0, 10000]"))]
     pub accel_psd_m2_s3: f64,
-    /// Standard deviation of the velocity before the first measurements, m/s, > 0.
+    /// Standard deviation of the velocity before the first measurements.
+    #[schemars(extend("unit" = "m/s", "range" = "(0, 1000]"))]
     pub initial_velocity_sigma_mps: f64,
 }
 
 impl TrackerParams {
-    /// Refuses a tuning the filter cannot use; `prefix` names the parameter group.
-    pub fn check(&self, prefix: &str) -> Result<(), String> {
-        check::positive(
-            &format!("{prefix}.measurement_sigma_m"),
-            self.measurement_sigma_m,
-            "m",
-            "the standard deviation of one position measurement",
-        )?;
-        check::positive(
-            &format!("{prefix}.accel_psd_m2_s3"),
-            self.accel_psd_m2_s3,
-            "m²/s³",
-            "the acceleration noise density of the constant-velocity model (larger follows manoeuvres faster)",
-        )?;
-        check::positive(
-            &format!("{prefix}.initial_velocity_sigma_mps"),
-            self.initial_velocity_sigma_mps,
-            "m/s",
-            "the velocity's standard deviation before the first measurements",
-        )?;
-        Ok(())
-    }
-
     fn r(&self) -> f64 {
         self.measurement_sigma_m * self.measurement_sigma_m
     }
@@ -223,12 +205,16 @@ mod tests {
 
     #[test]
     fn a_bad_tuning_is_refused_by_name() {
-        let mut tp = tuning(0.6, 1e-4);
-        tp.accel_psd_m2_s3 = 0.0;
+        // The tuning is checked by the schema of the kind that holds it.
+        let params =
+            "(center_filter: (measurement_sigma_m: 0.6, accel_psd_m2_s3: 0.0, initial_velocity_sigma_mps: 20.0))";
+        let err = shipland_framework::harness::Harness::new(&crate::registry(), "glideslope", params, 20.0)
+            .err()
+            .unwrap();
         assert_eq!(
-            tp.check("center_filter").unwrap_err(),
-            "center_filter.accel_psd_m2_s3 must be > 0 m²/s³ (got 0); the acceleration noise density of the \
-             constant-velocity model (larger follows manoeuvres faster)"
+            err,
+            "center_filter.accel_psd_m2_s3 must be within (0, 10000] m²/s³ (got 0); power spectral density q of the \
+             white acceleration the model allows"
         );
     }
 }

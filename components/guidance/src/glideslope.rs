@@ -14,7 +14,6 @@
 use crate::estimation::{Track, TrackerParams};
 use crate::geometry::{self, Glideslope};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -23,23 +22,35 @@ use shipland_framework::registry::Kind;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GlideslopeParams {
-    /// Glideslope angle γ*, deg, within (0, 45].
+    /// Glideslope angle γ* (6 by default).
+    #[schemars(extend("unit" = "deg", "range" = "[0.1, 45]"))]
     pub gamma_deg: f64,
-    /// Glideslope length d, m, > 0: from the top p0 to the net's centre.
+    /// Glideslope length d, from its top p0 to the net's centre.
+    #[schemars(extend("unit" = "m", "range" = "(0, 10000]"))]
     pub length_m: f64,
-    /// Speed wanted along the glideslope v_c (air-relative), m/s, > 0.
+    /// Speed wanted along the glideslope v_c, air-relative.
+    ///
+    /// Within the airframe's airspeed range, 1–150 m/s.
+    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
     pub speed_mps: f64,
     /// Tuning of the filter on the net's centre (the mean of the two antennas).
     pub center_filter: TrackerParams,
-    /// Error of the diagonal p2 − p1 per horizontal axis, m, > 0: how much to
-    /// trust the diagonal as a heading sensor against the track's course.
+    /// Error of the diagonal p2 − p1 per horizontal axis.
+    ///
+    /// How much to trust the diagonal as a heading sensor against the track's
+    /// course.
+    #[schemars(extend("unit" = "m", "range" = "[0.001, 100]"))]
     pub diagonal_sigma_m: f64,
-    /// Time constant of the low-pass on the diagonal's heading, s, > 0.
+    /// Time constant of the low-pass on the diagonal's heading.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub diagonal_tau_s: f64,
-    /// Time constant of the low-pass on the net's barometric altitude, s, > 0.
+    /// Time constant of the low-pass on the net's barometric altitude.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub height_tau_s: f64,
-    /// The glideslope is `valid` once the heading's standard deviation is below
-    /// this, deg, > 0.
+    /// Heading accuracy at which the glideslope becomes valid.
+    ///
+    /// It is `valid` once the heading's standard deviation is below this.
+    #[schemars(extend("unit" = "deg", "range" = "(0, 180]"))]
     pub valid_heading_sigma_deg: f64,
 }
 
@@ -203,51 +214,10 @@ impl Kind for GlideslopeEstimator {
     }
 
     fn build(p: GlideslopeParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let gamma_deg = check::within(
-            "gamma_deg",
-            p.gamma_deg,
-            0.1,
-            45.0,
-            "deg",
-            "the glideslope angle γ* (6 by default)",
-        )?;
-        let length_m = check::positive(
-            "length_m",
-            p.length_m,
-            "m",
-            "the glideslope's length d from its top to the net",
-        )?;
-        let speed_mps = check::positive(
-            "speed_mps",
-            p.speed_mps,
-            "m/s",
-            "the speed v_c wanted along the glideslope",
-        )?;
-        p.center_filter.check("center_filter")?;
-        let diagonal_sigma_m = check::positive(
-            "diagonal_sigma_m",
-            p.diagonal_sigma_m,
-            "m",
-            "the error of the measured diagonal p2 − p1 per horizontal axis",
-        )?;
-        let diagonal_tau_s = check::positive(
-            "diagonal_tau_s",
-            p.diagonal_tau_s,
-            "s",
-            "the time constant of the low-pass on the diagonal's heading",
-        )?;
-        let height_tau_s = check::positive(
-            "height_tau_s",
-            p.height_tau_s,
-            "s",
-            "the time constant of the low-pass on the net's barometric altitude",
-        )?;
-        let valid_sigma = check::positive(
-            "valid_heading_sigma_deg",
-            p.valid_heading_sigma_deg,
-            "deg",
-            "the heading accuracy at which the glideslope becomes valid",
-        )?;
+        // The schema checked every number against its range.
+        let (gamma_deg, length_m, speed_mps) = (p.gamma_deg, p.length_m, p.speed_mps);
+        let (diagonal_sigma_m, diagonal_tau_s) = (p.diagonal_sigma_m, p.diagonal_tau_s);
+        let (height_tau_s, valid_sigma) = (p.height_tau_s, p.valid_heading_sigma_deg);
         let inputs = Inputs {
             p1: b.input::<Vec3>(
                 "p1",
@@ -569,15 +539,16 @@ mod tests {
         let err = |p: &str| Harness::new(&reg, "glideslope", p, 20.0).err().unwrap();
         assert_eq!(
             err("(gamma_deg: 0.0)"),
-            "gamma_deg must be within [0.1, 45] deg (got 0); the glideslope angle γ* (6 by default)"
+            "gamma_deg must be within [0.1, 45] deg (got 0); glideslope angle γ* (6 by default)"
         );
         assert_eq!(
             err("(length_m: -400.0)"),
-            "length_m must be > 0 m (got -400); the glideslope's length d from its top to the net"
+            "length_m must be within (0, 10000] m (got -400); glideslope length d, from its top p0 to the net's centre"
         );
         assert_eq!(
             err("(center_filter: (measurement_sigma_m: 0.0, accel_psd_m2_s3: 1e-6, initial_velocity_sigma_mps: 20.0))"),
-            "center_filter.measurement_sigma_m must be > 0 m (got 0); the standard deviation of one position measurement"
+            "center_filter.measurement_sigma_m must be within [0.001, 100] m (got 0); standard deviation of one \
+             position measurement"
         );
     }
 }

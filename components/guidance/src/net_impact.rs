@@ -28,11 +28,18 @@ use shipland_framework::registry::Kind;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NetImpactParams {
-    /// The net's width W, m, > 0: must be the ship's (`ship.net.width_m`).
+    /// The net's width W, the ship's `net.width_m`.
+    ///
+    /// It must be the ship's: the block checks it against the net's corners.
+    #[schemars(extend("unit" = "m", "range" = "(0, 100]"))]
     pub net_width_m: f64,
-    /// The net's height H, m, > 0: must be the ship's (`ship.net.height_m`).
+    /// The net's height H, the ship's `net.height_m`.
+    #[schemars(extend("unit" = "m", "range" = "(0, 100]"))]
     pub net_height_m: f64,
-    /// The UAV's wing span b, m, ≥ 0, < W.
+    /// The UAV's wing span b.
+    ///
+    /// Below the net's width W (checked in `build`).
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub wing_span_m: f64,
 }
 
@@ -190,22 +197,13 @@ impl Kind for NetImpact {
     }
 
     fn build(p: NetImpactParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let width = check::positive(
-            "net_width_m",
-            p.net_width_m,
-            "m",
-            "the net's width (the ship's net.width_m)",
-        )?;
-        let height = check::positive(
-            "net_height_m",
-            p.net_height_m,
-            "m",
-            "the net's height (the ship's net.height_m)",
-        )?;
-        let span = check::non_negative("wing_span_m", p.wing_span_m, "m", "the UAV's wing span")?;
+        // The schema checked every number against its range; the span must fit the net.
+        let (width, height, span) = (p.net_width_m, p.net_height_m, p.wing_span_m);
         if span >= width {
             return Err(format!(
-                "wing_span_m ({span}) must be below net_width_m ({width}): a UAV wider than the net is never captured"
+                "wing_span_m ({}) must be below net_width_m ({}): a UAV wider than the net is never captured",
+                check::short_number(span),
+                check::short_number(width)
             ));
         }
         let inputs = Inputs {
@@ -551,7 +549,7 @@ mod tests {
         );
         assert_eq!(
             err("(net_height_m: 0.0)"),
-            "net_height_m must be > 0 m (got 0); the net's height (the ship's net.height_m)"
+            "net_height_m must be within (0, 100] m (got 0); the net's height H, the ship's `net.height_m`"
         );
     }
 

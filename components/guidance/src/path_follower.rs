@@ -19,7 +19,6 @@ use crate::geometry::{SerretFrenet, dot, norm, sub};
 use crate::reference::{self, ReferencePoint};
 use crate::turn_tracker::{TurnRateModel, TurnTracker, WindModel};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{
     Builder, Component, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
 };
@@ -31,10 +30,11 @@ use shipland_framework::value::ValueType;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceTracking {
-    /// Airspeed correction per metre the UAV lags the reference along its track,
-    /// 1/s, ≥ 0.
+    /// Airspeed correction per metre the UAV lags the reference along its track.
+    #[schemars(extend("unit" = "1/s", "range" = "[0, 100]"))]
     pub speed_gain_per_s: f64,
-    /// Largest airspeed correction, m/s, ≥ 0.
+    /// Largest airspeed correction toward the planned point.
+    #[schemars(extend("unit" = "m/s", "range" = "[0, 150]"))]
     pub speed_correction_max_mps: f64,
 }
 
@@ -43,22 +43,32 @@ pub struct ReferenceTracking {
 #[serde(deny_unknown_fields)]
 pub struct PathFollowerParams {
     /// When to cut the engine: `Distance(25.0)` or `TimeToGo(1.2)` (or `Never`).
+    ///
+    /// The distance to the net in m, or the time to go in s, within 0–10 000.
+    #[schemars(extend("range" = "[0, 10000]"))]
     pub cut: CutRule,
     /// Tracker of the UAV's DGPS fixes (horizontal; it turns its velocity at the
     /// modelled turn rate, see [`crate::turn_tracker`]).
     pub uav_filter: TrackerParams,
-    /// The ground station's model of the autopilot's turn-rate loop: the turn
-    /// rate follows the command with this first-order lag, s, > 0.
+    /// Time constant of the autopilot's turn-rate loop, as the ground station models it.
+    ///
+    /// The modelled turn rate follows the command with this first-order lag.
+    #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub turn_tau_s: f64,
     /// The UAV tracker's wind state.
     pub wind: WindModel,
     /// Tracker of the UAV's barometric altitude.
     pub altitude_filter: TrackerParams,
+    /// Design of the lateral loop: cross-track error → turn rate.
     pub lateral: LateralDesign,
+    /// Design of the vertical loop: height above the line → climb rate.
     pub vertical: VerticalDesign,
-    /// Bank limit of the autopilot, deg, within (0, 80): turn-rate commands are
-    /// kept within g tan φ_max / v_c.
+    /// Bank limit of the autopilot, which bounds the turn-rate commands.
+    ///
+    /// Turn-rate commands are kept within g tan φ_max / v_c.
+    #[schemars(extend("unit" = "deg", "range" = "[1, 80]"))]
     pub phi_max_deg: f64,
+    /// How segment 1 tracks a planned reference trajectory.
     pub reference: ReferenceTracking,
 }
 
@@ -270,49 +280,11 @@ impl Kind for PathFollower {
     }
 
     fn build(p: PathFollowerParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        p.cut.check()?;
-        p.uav_filter.check("uav_filter")?;
-        p.altitude_filter.check("altitude_filter")?;
-        let turn_tau_s = check::positive(
-            "turn_tau_s",
-            p.turn_tau_s,
-            "s",
-            "the time constant of the autopilot's turn-rate loop, as the ground station models it",
-        )?;
-        check::positive(
-            "wind.initial_sigma_mps",
-            p.wind.initial_sigma_mps,
-            "m/s",
-            "the tracker's wind uncertainty before the UAV turns",
-        )?;
-        check::non_negative(
-            "wind.walk_psd_m2_s3",
-            p.wind.walk_psd_m2_s3,
-            "m²/s³",
-            "how fast the tracker's wind may wander",
-        )?;
-        let lateral = LateralLaw::new(&p.lateral)?;
-        let vertical = VerticalLaw::new(&p.vertical)?;
-        let phi_max = check::within(
-            "phi_max_deg",
-            p.phi_max_deg,
-            1.0,
-            80.0,
-            "deg",
-            "the autopilot's bank limit, which bounds the turn-rate commands",
-        )?;
-        check::non_negative(
-            "reference.speed_gain_per_s",
-            p.reference.speed_gain_per_s,
-            "1/s",
-            "the airspeed correction per metre of lag behind the planned point",
-        )?;
-        check::non_negative(
-            "reference.speed_correction_max_mps",
-            p.reference.speed_correction_max_mps,
-            "m/s",
-            "the largest airspeed correction toward the planned point",
-        )?;
+        // The schema checked every number against its range.
+        let turn_tau_s = p.turn_tau_s;
+        let lateral = LateralLaw::new(&p.lateral);
+        let vertical = VerticalLaw::new(&p.vertical);
+        let phi_max = p.phi_max_deg;
         let none = ReferencePoint::from_fields(&[]).to_value();
         let inputs = Inputs {
             p_t: b.input::<Vec3>("p_t", "m", "the net's estimated centre (glideslope.p_t)"),

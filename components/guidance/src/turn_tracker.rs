@@ -101,9 +101,11 @@ pub struct TurnTracker {
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindModel {
-    /// Standard deviation of each wind component before any turn, m/s, > 0.
+    /// Standard deviation of each wind component before any turn.
+    #[schemars(extend("unit" = "m/s", "range" = "(0, 100]"))]
     pub initial_sigma_mps: f64,
-    /// Density q_W of its random walk, m²/s³, ≥ 0.
+    /// Density q_W of the wind's random walk (how fast it may wander).
+    #[schemars(extend("unit" = "m²/s³", "range" = "[0, 100]"))]
     pub walk_psd_m2_s3: f64,
 }
 

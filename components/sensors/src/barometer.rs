@@ -13,7 +13,6 @@
 
 use crate::gauss_markov::{GaussMarkov, GmStep};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx};
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
@@ -22,13 +21,19 @@ use shipland_framework::rng::RngStream;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BarometerParams {
-    /// σ of the bias drawn once per run, m, ≥ 0.
+    /// σ of the bias drawn once per run.
+    ///
+    /// Up to 100 m: a 10 hPa change of the weather is 80 m of pressure altitude.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub bias_sigma_m: f64,
-    /// σ of the Gauss–Markov drift, m, ≥ 0.
+    /// σ of the Gauss–Markov drift.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub drift_sigma_m: f64,
-    /// Correlation time of the drift, s, > 0.
+    /// Correlation time of the drift.
+    #[schemars(extend("unit" = "s", "range" = "(0, 1e5]"))]
     pub drift_tau_s: f64,
-    /// σ of the white noise, fresh at each of the sensor's steps, m, ≥ 0.
+    /// σ of the white noise, fresh at each of the sensor's steps.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub noise_sigma_m: f64,
 }
 
@@ -95,25 +100,9 @@ impl Kind for Barometer {
     }
 
     fn build(p: BarometerParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let bias_sigma = check::non_negative(
-            "bias_sigma_m",
-            p.bias_sigma_m,
-            "m",
-            "the spread of the bias drawn once per run",
-        )?;
-        let drift_sigma = check::non_negative(
-            "drift_sigma_m",
-            p.drift_sigma_m,
-            "m",
-            "the standard deviation of the slow drift",
-        )?;
-        let tau_s = check::positive("drift_tau_s", p.drift_tau_s, "s", "the correlation time of the drift")?;
-        let noise_sigma = check::non_negative(
-            "noise_sigma_m",
-            p.noise_sigma_m,
-            "m",
-            "the standard deviation of the white noise",
-        )?;
+        // The schema checked every number against its range.
+        let (bias_sigma, drift_sigma, tau_s, noise_sigma) =
+            (p.bias_sigma_m, p.drift_sigma_m, p.drift_tau_s, p.noise_sigma_m);
         let truth = b.input::<f64>("altitude", "m", "true altitude (z Up in {U})");
         let altitude = b.output::<f64>("altitude", "m", "pressure altitude: truth + error");
         let error = b.output::<f64>("error", "m", "bias + drift + noise, for analysis");
@@ -177,11 +166,11 @@ mod tests {
         let err = |p: &str| Harness::new(&crate::registry(), "barometer", p, 20.0).err().unwrap();
         assert_eq!(
             err("(drift_tau_s: 0.0)"),
-            "drift_tau_s must be > 0 s (got 0); the correlation time of the drift"
+            "drift_tau_s must be within (0, 100000] s (got 0); correlation time of the drift"
         );
         assert_eq!(
             err("(bias_sigma_m: -0.55)"),
-            "bias_sigma_m must be ≥ 0 m (got -0.55); the spread of the bias drawn once per run"
+            "bias_sigma_m must be within [0, 100] m (got -0.55); σ of the bias drawn once per run"
         );
     }
 

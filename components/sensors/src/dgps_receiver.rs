@@ -22,7 +22,6 @@
 
 use crate::gauss_markov::{GaussMarkov, GmStep};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
@@ -34,21 +33,31 @@ use std::collections::VecDeque;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DgpsReceiverParams {
-    /// Measurements per second, Hz; the period must be a whole number of the
-    /// receiver's own periods.
+    /// Measurements per second.
+    ///
+    /// From one per 1000 s to 1000 Hz; the period must be a whole number of the
+    /// receiver's own periods (checked in `build`).
+    #[schemars(extend("unit" = "Hz", "range" = "[0.001, 1000]"))]
     pub measurement_rate_hz: f64,
-    /// Delay from a measurement's instant of validity to its publication, s, ≥ 0; a
-    /// whole number of the receiver's own periods.
+    /// Delay from a measurement's instant of validity to its publication.
+    ///
+    /// A whole number of the receiver's own periods (checked in `build`).
+    #[schemars(extend("unit" = "s", "range" = "[0, 10]"))]
     pub latency_s: f64,
-    /// The receiver's own Gauss–Markov error, σ per horizontal axis, m, ≥ 0.
+    /// σ per horizontal axis of the receiver's own Gauss–Markov error.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub receiver_horizontal_sigma_m: f64,
-    /// The receiver's own Gauss–Markov error, vertical σ, m, ≥ 0.
+    /// Vertical σ of the receiver's own Gauss–Markov error.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub receiver_vertical_sigma_m: f64,
-    /// Correlation time of the receiver's own error, every axis, s, > 0.
+    /// Correlation time of the receiver's own error, every axis.
+    #[schemars(extend("unit" = "s", "range" = "(0, 1e5]"))]
     pub receiver_tau_s: f64,
-    /// White noise per horizontal axis, σ, m, ≥ 0 (fresh at each measurement).
+    /// σ per horizontal axis of the white noise, fresh at each measurement.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub white_horizontal_sigma_m: f64,
-    /// Vertical white noise, σ, m, ≥ 0.
+    /// Vertical σ of the white noise.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub white_vertical_sigma_m: f64,
 }
 
@@ -150,7 +159,6 @@ fn period_text(period_ns: u64) -> String {
 
 /// The measurement period, refused unless it is a whole number (≥ 1) of the block's.
 fn measurement_period_ns(hz: f64, period_ns: u64) -> Result<u64, String> {
-    let hz = check::positive("measurement_rate_hz", hz, "Hz", "how often the receiver measures")?;
     if let Ok(ns) = period_ns_of_hz(hz)
         && ns >= period_ns
         && ns.is_multiple_of(period_ns)
@@ -183,7 +191,6 @@ fn measurement_period_ns(hz: f64, period_ns: u64) -> Result<u64, String> {
 /// The latency, refused unless it is a whole number (≥ 0) of the block's periods.
 fn latency_ns(latency_s: f64, period_ns: u64) -> Result<u64, String> {
     let role = "the delay from a measurement's instant of validity to its publication";
-    let latency_s = check::non_negative("latency_s", latency_s, "s", role)?;
     let ns =
         Time::from_secs_f64(latency_s).ok_or_else(|| format!("latency_s is out of range (got {latency_s}); {role}"))?;
     // Rounded to the nanosecond, as every time in a run is (0.12 s is 120 000 000 ns).
@@ -215,36 +222,13 @@ impl Kind for DgpsReceiver {
         let period_ns = b.rate().period_ns();
         let meas_ns = measurement_period_ns(p.measurement_rate_hz, period_ns)?;
         let latency_ns = latency_ns(p.latency_s, period_ns)?;
-        let own_h = check::non_negative(
-            "receiver_horizontal_sigma_m",
+        // The schema checked every number against its range.
+        let (own_h, own_v, tau_s) = (
             p.receiver_horizontal_sigma_m,
-            "m",
-            "the receiver's own error, standard deviation per horizontal axis",
-        )?;
-        let own_v = check::non_negative(
-            "receiver_vertical_sigma_m",
             p.receiver_vertical_sigma_m,
-            "m",
-            "the receiver's own error, vertical standard deviation",
-        )?;
-        let tau_s = check::positive(
-            "receiver_tau_s",
             p.receiver_tau_s,
-            "s",
-            "the correlation time of the receiver's own error",
-        )?;
-        let white_h = check::non_negative(
-            "white_horizontal_sigma_m",
-            p.white_horizontal_sigma_m,
-            "m",
-            "the white noise per horizontal axis",
-        )?;
-        let white_v = check::non_negative(
-            "white_vertical_sigma_m",
-            p.white_vertical_sigma_m,
-            "m",
-            "the vertical white noise",
-        )?;
+        );
+        let (white_h, white_v) = (p.white_horizontal_sigma_m, p.white_vertical_sigma_m);
 
         let zero = Value::Vec3([0.0; 3]);
         let truth = b.input::<Vec3>("truth", "m", "true antenna position in {U}");
@@ -384,7 +368,8 @@ mod tests {
         );
         assert_eq!(
             refusal("(latency_s: -0.1)", 100.0),
-            "latency_s must be ≥ 0 s (got -0.1); the delay from a measurement's instant of validity to its publication"
+            "latency_s must be within [0, 10] s (got -0.1); delay from a measurement's instant of validity to its \
+             publication"
         );
         // 0.12 s is 6 periods at 50 Hz but not a whole number at 40 Hz.
         assert!(Harness::new(&crate::registry(), "dgps_receiver", "()", 50.0).is_ok());
@@ -411,7 +396,12 @@ mod tests {
         );
         assert_eq!(
             refusal("(measurement_rate_hz: 0.0)", 100.0),
-            "measurement_rate_hz must be > 0 Hz (got 0); how often the receiver measures"
+            "measurement_rate_hz must be within [0.001, 1000] Hz (got 0); measurements per second"
+        );
+        // A period too long for the nanosecond clock would overflow the nearest-rate search.
+        assert_eq!(
+            refusal("(measurement_rate_hz: 1e-12)", 100.0),
+            "measurement_rate_hz must be within [0.001, 1000] Hz (got 1e-12); measurements per second"
         );
     }
 
@@ -419,11 +409,12 @@ mod tests {
     fn refuses_bad_noise_parameters_naming_them() {
         assert_eq!(
             refusal("(receiver_tau_s: -60.0)", 100.0),
-            "receiver_tau_s must be > 0 s (got -60); the correlation time of the receiver's own error"
+            "receiver_tau_s must be within (0, 100000] s (got -60); correlation time of the receiver's own error, \
+             every axis"
         );
         assert_eq!(
             refusal("(white_vertical_sigma_m: -0.6)", 100.0),
-            "white_vertical_sigma_m must be ≥ 0 m (got -0.6); the vertical white noise"
+            "white_vertical_sigma_m must be within [0, 100] m (got -0.6); vertical σ of the white noise"
         );
     }
 

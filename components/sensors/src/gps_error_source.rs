@@ -13,7 +13,6 @@
 
 use crate::gauss_markov::{GaussMarkov, GmStep};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
@@ -22,11 +21,18 @@ use shipland_framework::rng::RngStream;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GpsErrorSourceParams {
-    /// Standard deviation of each horizontal axis (x East, y North), m, ≥ 0.
+    /// Standard deviation of the common-mode error per horizontal axis (x East, y North).
+    ///
+    /// Up to 100 m, a receiver without corrections under selective availability.
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub horizontal_sigma_m: f64,
-    /// Standard deviation of the vertical axis (z Up), m, ≥ 0.
+    /// Standard deviation of the common-mode error's vertical axis (z Up).
+    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
     pub vertical_sigma_m: f64,
-    /// Correlation time of every axis, s, > 0.
+    /// Correlation time of the common-mode error, every axis.
+    ///
+    /// Up to 10⁵ s, a day.
+    #[schemars(extend("unit" = "s", "range" = "(0, 1e5]"))]
     pub tau_s: f64,
 }
 
@@ -83,19 +89,8 @@ impl Kind for GpsErrorSource {
     }
 
     fn build(p: GpsErrorSourceParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let sh = check::non_negative(
-            "horizontal_sigma_m",
-            p.horizontal_sigma_m,
-            "m",
-            "the common-mode error's standard deviation per horizontal axis",
-        )?;
-        let sv = check::non_negative(
-            "vertical_sigma_m",
-            p.vertical_sigma_m,
-            "m",
-            "the common-mode error's vertical standard deviation",
-        )?;
-        let tau_s = check::positive("tau_s", p.tau_s, "s", "the common-mode error's correlation time")?;
+        // The schema checked every number against its range.
+        let (sh, sv, tau_s) = (p.horizontal_sigma_m, p.vertical_sigma_m, p.tau_s);
         let error = b.output::<Vec3>("error", "m", "common-mode DGPS error in {U}, added by every receiver");
         let gms = [
             GaussMarkov::new(sh, tau_s),
@@ -144,11 +139,12 @@ mod tests {
         let err = |p: &str| Harness::new(&reg, "gps_error_source", p, 5.0).err().unwrap();
         assert_eq!(
             err("(tau_s: 0.0)"),
-            "tau_s must be > 0 s (got 0); the common-mode error's correlation time"
+            "tau_s must be within (0, 100000] s (got 0); correlation time of the common-mode error, every axis"
         );
         assert_eq!(
             err("(vertical_sigma_m: -1.5)"),
-            "vertical_sigma_m must be ≥ 0 m (got -1.5); the common-mode error's vertical standard deviation"
+            "vertical_sigma_m must be within [0, 100] m (got -1.5); standard deviation of the common-mode error's \
+             vertical axis (z Up)"
         );
     }
 

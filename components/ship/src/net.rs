@@ -23,46 +23,26 @@
 
 use crate::frame::Attitude;
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 
 /// Where the net is and how big it is.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NetParams {
-    /// Distance of the net's plane aft of the centre of gravity \[m\], finite.
+    /// Distance of the net's plane aft of the centre of gravity.
+    #[schemars(extend("unit" = "m", "range" = "[-500, 500]"))]
     pub aft_of_cg_m: f64,
-    /// Height of the flight deck above the centre of gravity \[m\], finite.
+    /// Height of the flight deck above the centre of gravity.
+    #[schemars(extend("unit" = "m", "range" = "[-50, 50]"))]
     pub deck_above_cg_m: f64,
-    /// Height of the net's centre above the deck \[m\], finite.
+    /// Height of the net's centre above the deck.
+    #[schemars(extend("unit" = "m", "range" = "[-50, 50]"))]
     pub center_above_deck_m: f64,
-    /// Width W across the ship \[m\], > 0.
+    /// The net's width W across the ship.
+    #[schemars(extend("unit" = "m", "range" = "(0, 100]"))]
     pub width_m: f64,
-    /// Height H \[m\], > 0.
+    /// The net's height H.
+    #[schemars(extend("unit" = "m", "range" = "(0, 100]"))]
     pub height_m: f64,
-}
-
-impl NetParams {
-    /// Refuses a net that is not a rectangle somewhere; names are prefixed `net.`.
-    pub fn check(&self) -> Result<(), String> {
-        check::finite(
-            "net.aft_of_cg_m",
-            self.aft_of_cg_m,
-            "how far aft of the centre of gravity the net stands",
-        )?;
-        check::finite(
-            "net.deck_above_cg_m",
-            self.deck_above_cg_m,
-            "the flight deck's height above the centre of gravity",
-        )?;
-        check::finite(
-            "net.center_above_deck_m",
-            self.center_above_deck_m,
-            "the net centre's height above the deck",
-        )?;
-        check::positive("net.width_m", self.width_m, "m", "the net's width across the ship")?;
-        check::positive("net.height_m", self.height_m, "m", "the net's height")?;
-        Ok(())
-    }
 }
 
 /// The net's points in {S}.
@@ -90,7 +70,7 @@ pub struct NetPoints {
 pub const NORMAL_IN_SHIP_AXES: [f64; 3] = [-1.0, 0.0, 0.0];
 
 impl NetGeometry {
-    /// The lever arms of a checked net ([`NetParams::check`]).
+    /// The lever arms of a net within the ranges of the ship's schema.
     pub fn new(p: &NetParams) -> NetGeometry {
         let center = [-p.aft_of_cg_m, 0.0, p.deck_above_cg_m + p.center_above_deck_m];
         let (hw, hh) = (0.5 * p.width_m, 0.5 * p.height_m);
@@ -167,18 +147,25 @@ mod tests {
 
     #[test]
     fn bad_nets_are_refused_by_name() {
+        // The ship's schema checks the net's numbers before its `build` runs.
+        let r = crate::registry();
+        let build = |net: &NetParams| {
+            let text = ron::to_string(net).unwrap();
+            shipland_framework::harness::Harness::new(&r, "ship", &format!("(net: {text})"), 100.0).map(|_| ())
+        };
         let mut p = frigate_net();
-        assert_eq!(p.check(), Ok(()));
+        assert_eq!(build(&p), Ok(()));
         p.width_m = -6.0;
         assert_eq!(
-            p.check().unwrap_err(),
-            "net.width_m must be > 0 m (got -6); the net's width across the ship"
+            build(&p).unwrap_err(),
+            "net.width_m must be within (0, 100] m (got -6); the net's width W across the ship"
         );
         p = frigate_net();
         p.aft_of_cg_m = f64::INFINITY;
         assert_eq!(
-            p.check().unwrap_err(),
-            "net.aft_of_cg_m must be a finite number (got inf); how far aft of the centre of gravity the net stands"
+            build(&p).unwrap_err(),
+            "net.aft_of_cg_m must be within [-500, 500] m (got inf); distance of the net's plane aft of the centre of \
+             gravity"
         );
     }
 }

@@ -63,7 +63,6 @@
 
 use crate::complex::Complex;
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::math;
 
 /// Standard gravity [m/s²] (CONVENTIONS.md).
@@ -73,41 +72,27 @@ pub const G: f64 = 9.80665;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HullParams {
-    /// Length L \[m\], > 0.
+    /// The hull's length L.
+    ///
+    /// From a 5 m boat to the longest ships afloat.
+    #[schemars(extend("unit" = "m", "range" = "[5, 500]"))]
     pub length_m: f64,
-    /// Beam (breadth at the waterline) B \[m\], > 0.
+    /// The hull's beam B, its breadth at the waterline.
+    #[schemars(extend("unit" = "m", "range" = "[1, 80]"))]
     pub beam_m: f64,
-    /// Draft T \[m\], > 0.
+    /// The hull's draft T.
+    #[schemars(extend("unit" = "m", "range" = "[0.2, 30]"))]
     pub draft_m: f64,
-    /// Natural roll period Tφ \[s\], > 0.
+    /// The hull's natural roll period Tφ.
+    ///
+    /// 2–5 s for a boat, 8–25 s for a ship.
+    #[schemars(extend("unit" = "s", "range" = "[1, 60]"))]
     pub roll_period_s: f64,
-    /// Roll damping ratio ζφ \[1\], in (0, 1].
+    /// The hull's roll damping ratio ζφ (0.1 for a frigate without active fins).
+    ///
+    /// Above 0: 0 would make the roll at resonance infinite.
+    #[schemars(extend("range" = "(0, 1]"))]
     pub roll_damping_ratio: f64,
-}
-
-impl HullParams {
-    /// Refuses hull data the formulas cannot use; names are prefixed `hull.`.
-    pub fn check(&self) -> Result<(), String> {
-        check::positive("hull.length_m", self.length_m, "m", "the hull's length L")?;
-        check::positive("hull.beam_m", self.beam_m, "m", "the hull's beam B at the waterline")?;
-        check::positive("hull.draft_m", self.draft_m, "m", "the hull's draft T")?;
-        check::positive("hull.roll_period_s", self.roll_period_s, "s", "the natural roll period")?;
-        if self.roll_damping_ratio <= 0.0 {
-            return Err(format!(
-                "hull.roll_damping_ratio must be > 0 (got {}); the roll damping ratio ζ (0.1 for a frigate without active fins): 0 would make the roll at resonance infinite",
-                self.roll_damping_ratio
-            ));
-        }
-        check::within(
-            "hull.roll_damping_ratio",
-            self.roll_damping_ratio,
-            0.0,
-            1.0,
-            "1",
-            "the roll damping ratio ζ (0.1 for a frigate without active fins)",
-        )?;
-        Ok(())
-    }
 }
 
 /// Encounter frequency ωe = ω − ω² U cos β / g \[rad/s\] of a wave of frequency
@@ -169,7 +154,7 @@ pub struct Hull {
 }
 
 impl Hull {
-    /// A hull from checked data ([`HullParams::check`]).
+    /// A hull from data within the ranges of the ship's schema.
     pub fn new(p: &HullParams) -> Hull {
         Hull {
             p: p.clone(),
@@ -404,29 +389,35 @@ mod tests {
 
     #[test]
     fn bad_hull_data_is_refused_by_name() {
-        let mut p = HullParams {
-            length_m: 124.0,
-            beam_m: 13.7,
-            draft_m: 4.5,
-            roll_period_s: 9.0,
-            roll_damping_ratio: 0.1,
+        // The ship's schema checks the hull's numbers before its `build` runs.
+        let r = crate::registry();
+        let err = |hull: &str| {
+            shipland_framework::harness::Harness::new(&r, "ship", &format!("(hull: {hull})"), 100.0)
+                .err()
+                .unwrap()
         };
-        assert_eq!(p.check(), Ok(()));
-        p.draft_m = 0.0;
-        assert_eq!(
-            p.check().unwrap_err(),
-            "hull.draft_m must be > 0 m (got 0); the hull's draft T"
+        let hull = |draft: f64, zeta: f64| {
+            format!(
+                "(length_m: 124.0, beam_m: 13.7, draft_m: {draft:?}, roll_period_s: 9.0, roll_damping_ratio: {zeta:?})"
+            )
+        };
+        assert!(
+            shipland_framework::harness::Harness::new(&r, "ship", &format!("(hull: {})", hull(4.5, 0.1)), 100.0)
+                .is_ok()
         );
-        p.draft_m = 4.5;
-        p.roll_damping_ratio = 0.0;
         assert_eq!(
-            p.check().unwrap_err(),
-            "hull.roll_damping_ratio must be > 0 (got 0); the roll damping ratio ζ (0.1 for a frigate without active fins): 0 would make the roll at resonance infinite"
+            err(&hull(0.0, 0.1)),
+            "hull.draft_m must be within [0.2, 30] m (got 0); the hull's draft T"
         );
-        p.roll_damping_ratio = 1.5;
         assert_eq!(
-            p.check().unwrap_err(),
-            "hull.roll_damping_ratio must be within [0, 1] (got 1.5); the roll damping ratio ζ (0.1 for a frigate without active fins)"
+            err(&hull(4.5, 0.0)),
+            "hull.roll_damping_ratio must be within (0, 1] (got 0); the hull's roll damping ratio ζφ (0.1 for a \
+             frigate without active fins)"
+        );
+        assert_eq!(
+            err(&hull(4.5, 1.5)),
+            "hull.roll_damping_ratio must be within (0, 1] (got 1.5); the hull's roll damping ratio ζφ (0.1 for a \
+             frigate without active fins)"
         );
     }
 }

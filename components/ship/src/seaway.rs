@@ -27,7 +27,6 @@
 use crate::rao::G;
 use crate::spectrum::{SpectrumShape, WaveSpectrum};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::math;
 use shipland_framework::rng::RngStream;
 
@@ -42,51 +41,50 @@ pub const MAX_COMPONENTS: u32 = 10_000;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SeaParams {
-    /// Significant wave height Hs \[m\], ≥ 0; 0 is calm water.
+    /// Significant wave height Hs; 0 is calm water.
+    ///
+    /// 0.5 to 1.25 m in sea state 3; above 14 m is sea state 9.
+    #[schemars(extend("unit" = "m", "range" = "[0, 20]"))]
     pub hs_m: f64,
-    /// Modal (peak) period T0 \[s\], > 0.
+    /// Modal (peak) period T0.
+    ///
+    /// 5.0 to 14.8 s in sea state 3; a long swell reaches 25 s.
+    #[schemars(extend("unit" = "s", "range" = "[1, 30]"))]
     pub t0_s: f64,
     /// The spectrum's shape.
+    ///
+    /// JONSWAP's peak enhancement γ is within [1, 10] (3.3 is the JONSWAP mean, 1
+    /// is Pierson–Moskowitz).
+    #[schemars(extend("range" = "[1, 10]"))]
     pub spectrum: SpectrumShape,
-    /// Where the waves come *from*, relative to the bow, clockwise seen from
-    /// above \[deg\]: 0 head sea, 90 from the starboard beam, 180 following sea,
-    /// −90 (or 270) from the port beam.
+    /// Where the waves come *from*, relative to the bow, clockwise seen from above.
+    ///
+    /// 0 head sea, 90 from the starboard beam, 180 following sea, −90 (or 270)
+    /// from the port beam.
+    #[schemars(extend("unit" = "deg", "range" = "[-360, 360]"))]
     pub wave_from_deg: f64,
-    /// Number of regular waves summed, 1 … 10 000.
+    /// Number of regular waves summed (100 to 200 is usual).
+    ///
+    /// At least 1 when `hs_m` > 0 (checked in `build`).
+    #[schemars(range(max = 10_000))]
     pub n_components: u32,
 }
 
 impl SeaParams {
-    /// Refuses a sea the synthesis cannot make; names are prefixed `sea.`.
+    /// Refuses a number of components the synthesis cannot use; names are prefixed
+    /// `sea.`. (Each number is checked against its range by the ship's schema.)
     pub fn check(&self) -> Result<(), String> {
-        check::non_negative(
-            "sea.hs_m",
-            self.hs_m,
-            "m",
-            "the significant wave height (0 for calm water; 0.5 to 1.25 in sea state 3)",
-        )?;
-        check::positive(
-            "sea.t0_s",
-            self.t0_s,
-            "s",
-            "the modal wave period (5.0 to 14.8 in sea state 3)",
-        )?;
-        if let SpectrumShape::Jonswap { gamma } = self.spectrum
-            && (gamma.is_nan() || gamma < 1.0 || gamma == f64::INFINITY)
-        {
+        let role = "the number of regular waves summed (100 to 200 is usual)";
+        if self.n_components > MAX_COMPONENTS {
+            // Refused in calm water too: the synthesis sizes its buffer by it.
             return Err(format!(
-                "sea.spectrum: Jonswap gamma must be ≥ 1 (got {gamma}); the peak enhancement (3.3 is the JONSWAP mean, 1 is Pierson–Moskowitz)"
+                "sea.n_components must be at most {MAX_COMPONENTS} (got {}); {role}",
+                self.n_components
             ));
         }
-        check::finite(
-            "sea.wave_from_deg",
-            self.wave_from_deg,
-            "where the waves come from, relative to the bow",
-        )?;
-        if self.hs_m > 0.0 && !(1..=MAX_COMPONENTS).contains(&self.n_components) {
+        if self.hs_m > 0.0 && self.n_components == 0 {
             return Err(format!(
-                "sea.n_components must be between 1 and {MAX_COMPONENTS} when sea.hs_m > 0 (got {}); the number of regular waves summed (100 to 200 is usual)",
-                self.n_components
+                "sea.n_components must be between 1 and {MAX_COMPONENTS} when sea.hs_m > 0 (got 0); {role}"
             ));
         }
         Ok(())
@@ -279,22 +277,29 @@ mod tests {
 
     #[test]
     fn bad_seas_are_refused_by_name() {
+        // The ship's schema checks each number before its `build` runs; `check`
+        // refuses a number of components the synthesis cannot use.
+        let r = crate::registry();
+        let build = |sea: &SeaParams| {
+            let text = ron::to_string(sea).unwrap();
+            shipland_framework::harness::Harness::new(&r, "ship", &format!("(sea: {text})"), 100.0).map(|_| ())
+        };
         let mut p = sea(-0.5);
         assert_eq!(
-            p.check().unwrap_err(),
-            "sea.hs_m must be ≥ 0 m (got -0.5); the significant wave height (0 for calm water; 0.5 to 1.25 in sea state 3)"
+            build(&p).unwrap_err(),
+            "sea.hs_m must be within [0, 20] m (got -0.5); significant wave height Hs"
         );
         p = sea(1.0);
         p.t0_s = 0.0;
         assert_eq!(
-            p.check().unwrap_err(),
-            "sea.t0_s must be > 0 s (got 0); the modal wave period (5.0 to 14.8 in sea state 3)"
+            build(&p).unwrap_err(),
+            "sea.t0_s must be within [1, 30] s (got 0); modal (peak) period T0"
         );
         p = sea(1.0);
         p.spectrum = SpectrumShape::Jonswap { gamma: 0.5 };
         assert_eq!(
-            p.check().unwrap_err(),
-            "sea.spectrum: Jonswap gamma must be ≥ 1 (got 0.5); the peak enhancement (3.3 is the JONSWAP mean, 1 is Pierson–Moskowitz)"
+            build(&p).unwrap_err(),
+            "sea.spectrum.Jonswap.gamma must be within [1, 10] (got 0.5); the spectrum's shape"
         );
         p = sea(1.0);
         p.n_components = 0;
@@ -302,13 +307,21 @@ mod tests {
             p.check().unwrap_err(),
             "sea.n_components must be between 1 and 10000 when sea.hs_m > 0 (got 0); the number of regular waves summed (100 to 200 is usual)"
         );
-        // Calm water needs no components.
+        assert_eq!(build(&p).unwrap_err(), p.check().unwrap_err());
+        // Calm water needs no components, but the synthesis still sizes its buffer by them.
         p.hs_m = 0.0;
         assert_eq!(p.check(), Ok(()));
-        p.wave_from_deg = f64::NAN;
+        p.n_components = MAX_COMPONENTS + 1;
         assert_eq!(
             p.check().unwrap_err(),
-            "sea.wave_from_deg must be a finite number (got NaN); where the waves come from, relative to the bow"
+            "sea.n_components must be at most 10000 (got 10001); the number of regular waves summed (100 to 200 is usual)"
+        );
+        p.n_components = 150;
+        p.wave_from_deg = f64::NAN;
+        assert_eq!(
+            build(&p).unwrap_err(),
+            "sea.wave_from_deg must be within [-360, 360] deg (and not NaN) (got NaN); where the waves come *from*, \
+             relative to the bow, clockwise seen from above"
         );
     }
 }

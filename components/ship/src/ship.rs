@@ -15,11 +15,11 @@ use crate::rao::{EncounteredWave, Hull, HullParams};
 use crate::response::{ResponseMoments, ResponseTerm, response_moments};
 use crate::seaway::{SeaParams, Seaway};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
+use shipland_framework::schema::ParamSchema;
 use shipland_framework::state::{self, StateError};
 use shipland_framework::time::Time;
 
@@ -27,13 +27,21 @@ use shipland_framework::time::Time;
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ShipParams {
-    /// The centre of gravity at t = 0, (x East, y North) in {U} \[m\]; it rides at
-    /// mean sea level plus heave.
+    /// The centre of gravity at t = 0, (x East, y North) in {U}.
+    ///
+    /// It rides at mean sea level plus heave.
+    #[schemars(extend("unit" = "m", "range" = "[-1e7, 1e7]"))]
     pub initial_position_m: [f64; 2],
-    /// Course ψ \[deg\], from East counter-clockwise (CONVENTIONS.md), not a compass
-    /// bearing: 0 steams East, 90 North.
+    /// Course ψ, from East counter-clockwise (CONVENTIONS.md).
+    ///
+    /// Not a compass bearing: 0 steams East, 90 North.
+    #[schemars(extend("unit" = "deg", "range" = "[-360, 360]"))]
     pub course_deg: f64,
-    /// Speed U over the ground \[m/s\], ≥ 0.
+    /// Speed U over the ground along the course, 10 m/s under way (turn the course by
+    /// 180° to go the other way).
+    ///
+    /// Up to 30 m/s (58 kn), beyond any frigate's.
+    #[schemars(extend("unit" = "m/s", "range" = "[0, 30]"))]
     pub speed_m_s: f64,
     /// Hull data for the response amplitude operators.
     pub hull: HullParams,
@@ -44,28 +52,12 @@ pub struct ShipParams {
 }
 
 impl ShipParams {
-    /// Refuses parameters the model cannot use, naming the first bad one.
+    /// Refuses parameters the model cannot use, naming the first bad one: each
+    /// number against its range in the kind's schema (as the framework does before
+    /// `build`), then what relates two of them ([`SeaParams::check`]).
     pub fn check(&self) -> Result<(), String> {
-        for (i, axis) in ["x", "y"].iter().enumerate() {
-            check::finite(
-                &format!("initial_position_m[{i}]"),
-                self.initial_position_m[i],
-                &format!("the centre of gravity's {axis} at t = 0 in {{U}}"),
-            )?;
-        }
-        check::finite(
-            "course_deg",
-            self.course_deg,
-            "the ship's course, from East counter-clockwise",
-        )?;
-        check::non_negative(
-            "speed_m_s",
-            self.speed_m_s,
-            "m/s",
-            "the ship's speed along its course (10 under way); turn the course by 180° to go the other way",
-        )?;
-        self.hull.check()?;
-        self.net.check()?;
+        let schema = ParamSchema::of::<ShipParams>(&Ship::defaults())?;
+        schema.check(self).map_err(|r| r.message)?;
         self.sea.check()
     }
 
@@ -221,7 +213,8 @@ impl Kind for Ship {
     }
 
     fn build(p: ShipParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        p.check()?;
+        // The schema checked every number against its range; what is left relates two.
+        p.sea.check()?;
         let mut rng = b.rng("seaway");
         let seaway = Seaway::synthesise(
             &p.sea.wave_spectrum(),
@@ -435,20 +428,26 @@ mod tests {
         let err = |params: &str| Harness::new(&r, "ship", params, 100.0).err().unwrap();
         assert_eq!(
             err("(speed_m_s: -10.0)"),
-            "speed_m_s must be ≥ 0 m/s (got -10); the ship's speed along its course (10 under way); turn the course by 180° to go the other way"
+            "speed_m_s must be within [0, 30] m/s (got -10); speed U over the ground along the course, 10 m/s under way \
+             (turn the course by 180° to go the other way)"
         );
         assert_eq!(
             err("(initial_position_m: (0.0, inf))"),
-            "initial_position_m[1] must be a finite number (got inf); the centre of gravity's y at t = 0 in {U}"
+            "initial_position_m[1] must be within [-10000000, 10000000] m (got inf); the centre of gravity at t = 0, \
+             (x East, y North) in {U}"
         );
         assert_eq!(
             err("(hull: (length_m: 0.0, beam_m: 13.7, draft_m: 4.5, roll_period_s: 9.0, roll_damping_ratio: 0.1))"),
-            "hull.length_m must be > 0 m (got 0); the hull's length L"
+            "hull.length_m must be within [5, 500] m (got 0); the hull's length L"
         );
         assert_eq!(
             err("(sea: (hs_m: 1.0, t0_s: -7.5, spectrum: PiersonMoskowitz, wave_from_deg: 90.0, n_components: 150))"),
-            "sea.t0_s must be > 0 s (got -7.5); the modal wave period (5.0 to 14.8 in sea state 3)"
+            "sea.t0_s must be within [1, 30] s (got -7.5); modal (peak) period T0"
         );
+        // theoretical_moments refuses what `build` refuses, with the same message.
+        let mut p = defaults();
+        p.speed_m_s = -10.0;
+        assert_eq!(theoretical_moments(&p).unwrap_err(), err("(speed_m_s: -10.0)"));
         let e = err("(sea: (hs_m: 1.0))");
         assert!(e.starts_with("parameters: ") && e.contains("t0_s"), "{e}");
         let e = err(

@@ -46,7 +46,7 @@ pub const INTEGRATION_PANELS: usize = 20_000;
 pub enum SpectrumShape {
     /// ITTC-modified Pierson–Moskowitz: a fully developed sea.
     PiersonMoskowitz,
-    /// JONSWAP: a fetch-limited, peakier sea; `gamma` ≥ 1 is the peak
+    /// JONSWAP: a fetch-limited, peakier sea; `gamma`, within [1, 10], is the peak
     /// enhancement (3.3 is the JONSWAP mean; 1 gives Pierson–Moskowitz back).
     Jonswap { gamma: f64 },
 }
@@ -66,7 +66,7 @@ pub struct WaveSpectrum {
 
 impl WaveSpectrum {
     /// The spectrum for significant height `hs_m` ≥ 0 and modal period `t0_s` > 0
-    /// (checked by the caller; JONSWAP's γ ≥ 1 too).
+    /// (within the ranges of the ship's schema, JONSWAP's γ in [1, 10] too).
     pub fn new(hs_m: f64, t0_s: f64, shape: &SpectrumShape) -> WaveSpectrum {
         let t0_4 = t0_s * t0_s * t0_s * t0_s;
         let mut s = WaveSpectrum {

@@ -17,7 +17,6 @@
 use crate::dryden::{self, KNOT_M_S, LOW_ALTITUDE_TOP_M, SecondOrderStep};
 use crate::mean_wind::{MeanWind, WindFrom};
 use serde::{Deserialize, Serialize};
-use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
@@ -26,21 +25,36 @@ use shipland_framework::rng::RngStream;
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WindParams {
-    /// Mean wind speed at `reference_height_m`, kn, ≥ 0.
+    /// Mean wind speed at `reference_height_m`.
+    ///
+    /// 13.5 kn in sea state 3; 100 kn is a hurricane's.
+    #[schemars(extend("unit" = "kn", "range" = "[0, 100]"))]
     pub mean_speed_kn: f64,
-    /// Height of `mean_speed_kn`, m, > 0.
+    /// Height of `mean_speed_kn` above the sea.
+    #[schemars(extend("unit" = "m", "range" = "[1, 1000]"))]
     pub reference_height_m: f64,
-    /// Exponent α of the power law W(h) = W_ref (h / h_ref)^α, ≥ 0.
+    /// Exponent α of the power law W(h) = W_ref (h / h_ref)^α (1/7 over the sea).
+    #[schemars(extend("range" = "[0, 1]"))]
     pub profile_exponent: f64,
-    /// Where the mean wind comes from (see [`WindFrom`]).
+    /// Where the mean wind comes from: an angle from East, or a bearing from a ship's bow.
+    ///
+    /// Its angles are in degrees, within ±360 (see [`WindFrom`]).
+    #[schemars(extend("unit" = "deg", "range" = "[-360, 360]"))]
     pub from: WindFrom,
-    /// Turbulence intensity: the wind speed at 20 ft, W20, kn, ≥ 0 (15 light,
-    /// 30 moderate, 45 severe; 0 turns turbulence off).
+    /// Turbulence intensity as the wind speed at 20 ft, W20.
+    ///
+    /// MIL-F-8785C: 15 light, 30 moderate, 45 severe; 0 turns turbulence off.
+    #[schemars(extend("unit" = "kn", "range" = "[0, 100]"))]
     pub w20_kn: f64,
-    /// Floor of the height used by the profile and the turbulence, m, > 0.
+    /// Floor of the height used by the profile and the turbulence (L_w = h).
+    ///
+    /// At most 304.8 m (1000 ft), the top of the low-altitude model.
+    #[schemars(extend("unit" = "m", "range" = "[0.1, 304.8]"))]
     pub min_height_m: f64,
-    /// Floor of the airspeed used by the turbulence, m/s, > 0 (keeps L/V finite
-    /// while the airspeed input is still zero).
+    /// Floor of the airspeed used by the turbulence's time scales L/V.
+    ///
+    /// Keeps L/V finite while the airspeed input is still zero.
+    #[schemars(extend("unit" = "m/s", "range" = "(0, 150]"))]
     pub min_airspeed_m_s: f64,
 }
 
@@ -132,61 +146,9 @@ impl Kind for Wind {
     }
 
     fn build(p: WindParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        let speed_kn = check::non_negative(
-            "mean_speed_kn",
-            p.mean_speed_kn,
-            "kn",
-            "the mean wind speed at reference_height_m",
-        )?;
-        let h_ref = check::positive(
-            "reference_height_m",
-            p.reference_height_m,
-            "m",
-            "the height of mean_speed_kn",
-        )?;
-        let alpha = check::non_negative(
-            "profile_exponent",
-            p.profile_exponent,
-            "1",
-            "the power-law exponent of the mean wind's height profile (1/7 over the sea)",
-        )?;
-        match p.from {
-            WindFrom::AngleDeg(d) => {
-                check::finite("from", d, "the angle the wind comes from, deg")?;
-            }
-            WindFrom::ShipRelative {
-                ship_course_deg,
-                bearing_deg,
-            } => {
-                check::finite("from.ship_course_deg", ship_course_deg, "the ship's course, deg")?;
-                check::finite("from.bearing_deg", bearing_deg, "the wind's bearing from the bow, deg")?;
-            }
-        }
+        // The schema checked every number against its range (min_height_m up to
+        // the 1000 ft top of the low-altitude model, LOW_ALTITUDE_TOP_M).
         let from_rad = p.from.angle_rad();
-        let w20_kn = check::non_negative(
-            "w20_kn",
-            p.w20_kn,
-            "kn",
-            "the turbulence intensity as the wind at 20 ft (15 light, 30 moderate; 0 for none)",
-        )?;
-        let min_height_m = check::positive(
-            "min_height_m",
-            p.min_height_m,
-            "m",
-            "the floor of the height used near the sea and the deck (L_w = h must stay > 0)",
-        )?;
-        if min_height_m > LOW_ALTITUDE_TOP_M {
-            return Err(format!(
-                "min_height_m must be ≤ {LOW_ALTITUDE_TOP_M} m (1000 ft, the top of the low-altitude model) (got {min_height_m}); \
-                 the floor of the height used near the sea and the deck"
-            ));
-        }
-        let min_airspeed_m_s = check::positive(
-            "min_airspeed_m_s",
-            p.min_airspeed_m_s,
-            "m/s",
-            "the floor of the airspeed in L/V (the turbulence's time scales)",
-        )?;
 
         let position = b.input::<Vec3>("position", "m", "aircraft position in {U}; its z is the height");
         let airspeed = b.input::<f64>(
@@ -201,7 +163,13 @@ impl Kind for Wind {
             b.feedthrough(position, o);
         }
 
-        let mean = MeanWind::new(speed_kn * KNOT_M_S, h_ref, alpha, min_height_m, from_rad);
+        let mean = MeanWind::new(
+            p.mean_speed_kn * KNOT_M_S,
+            p.reference_height_m,
+            p.profile_exponent,
+            p.min_height_m,
+            from_rad,
+        );
         // u points downwind: opposite to where the wind comes from.
         let axis_u = [-mean.from_unit[0], -mean.from_unit[1]];
         let axis_v = [-axis_u[1], axis_u[0]];
@@ -213,9 +181,9 @@ impl Kind for Wind {
         let w = dryden::second_order_stationary(rng_w.normal(), rng_w.normal());
         Ok(Box::new(Wind {
             mean,
-            w20_m_s: w20_kn * KNOT_M_S,
-            min_height_m,
-            min_airspeed_m_s,
+            w20_m_s: p.w20_kn * KNOT_M_S,
+            min_height_m: p.min_height_m,
+            min_airspeed_m_s: p.min_airspeed_m_s,
             axis_u,
             axis_v,
             dt_s: b.dt_s(),
@@ -321,21 +289,50 @@ mod tests {
     fn refuses_bad_parameters_naming_them() {
         assert_eq!(
             refusal("(w20_kn: -15.0)"),
-            "w20_kn must be ≥ 0 kn (got -15); the turbulence intensity as the wind at 20 ft (15 light, 30 moderate; 0 for none)"
+            "w20_kn must be within [0, 100] kn (got -15); turbulence intensity as the wind speed at 20 ft, W20"
         );
         assert_eq!(
             refusal("(min_height_m: 0.0)"),
-            "min_height_m must be > 0 m (got 0); the floor of the height used near the sea and the deck (L_w = h must stay > 0)"
+            "min_height_m must be within [0.1, 304.8] m (got 0); floor of the height used by the profile and the \
+             turbulence (L_w = h)"
+        );
+        assert_eq!(
+            refusal("(min_height_m: 400.0)"),
+            "min_height_m must be within [0.1, 304.8] m (got 400); floor of the height used by the profile and the \
+             turbulence (L_w = h)"
         );
         assert_eq!(
             refusal("(reference_height_m: -19.5)"),
-            "reference_height_m must be > 0 m (got -19.5); the height of mean_speed_kn"
+            "reference_height_m must be within [1, 1000] m (got -19.5); height of `mean_speed_kn` above the sea"
         );
         assert_eq!(
             refusal("(from: ShipRelative(ship_course_deg: 0.0, bearing_deg: inf))"),
-            "from.bearing_deg must be a finite number (got inf); the wind's bearing from the bow, deg"
+            "from.ShipRelative.bearing_deg must be within [-360, 360] deg (got inf); where the mean wind comes from"
+        );
+        assert_eq!(
+            refusal("(from: AngleDeg(NaN))"),
+            "from.AngleDeg must be within [-360, 360] deg (and not NaN) (got NaN); where the mean wind comes from"
         );
         assert!(refusal("(from: Sideways(1.0))").contains("Sideways"));
+    }
+
+    #[test]
+    fn refuses_a_turbulence_intensity_that_would_overflow() {
+        // 1e308 kn made gusts of ≈ 1e306 m/s, which broke the aircraft flying in them.
+        assert_eq!(
+            refusal("(w20_kn: 1e308)"),
+            "w20_kn must be within [0, 100] kn (got 1e308); turbulence intensity as the wind speed at 20 ft, W20"
+        );
+    }
+
+    #[test]
+    fn the_height_floor_stays_within_the_low_altitude_model() {
+        // `scales` clamps the height to [min_height_m, LOW_ALTITUDE_TOP_M]: the schema's
+        // upper bound on the floor is that top, so the clamp's bounds are in order.
+        let schema = crate::registry().get("wind").unwrap().schema().unwrap();
+        let range = schema.field("min_height_m").unwrap().range.unwrap();
+        assert_eq!((range.hi, range.hi_closed), (crate::dryden::LOW_ALTITUDE_TOP_M, true));
+        assert!(Harness::new(&crate::registry(), "wind", "(min_height_m: 304.8)", 100.0).is_ok());
     }
 
     #[test]

@@ -338,16 +338,17 @@ fn bad_parameters_are_refused_by_name() {
     };
     assert_eq!(
         err("(cut: TimeToGo(-1.0))"),
-        "cut.TimeToGo must be ≥ 0 s (got -1); the time to go at which the engine is cut"
+        "cut.TimeToGo must be within [0, 10000] (got -1); when to cut the engine"
     );
     assert_eq!(
         err("(turn_tau_s: 0.0)"),
-        "turn_tau_s must be > 0 s (got 0); the time constant of the autopilot's turn-rate loop, as the ground \
-         station models it"
+        "turn_tau_s must be within (0, 10000] s (got 0); time constant of the autopilot's turn-rate loop, as the \
+         ground station models it"
     );
     assert_eq!(
         err("(phi_max_deg: 90.0)"),
-        "phi_max_deg must be within [1, 80] deg (got 90); the autopilot's bank limit, which bounds the turn-rate commands"
+        "phi_max_deg must be within [1, 80] deg (got 90); bank limit of the autopilot, which bounds the turn-rate \
+         commands"
     );
     let e = err("(cut: Metres(25.0))");
     assert!(e.contains("Metres"), "{e}");
