@@ -15,7 +15,7 @@ use clap::{Parser, Subcommand};
 use shipland_framework::Error;
 use shipland_framework::graph::build::{LoadOptions, load};
 use shipland_framework::graph::describe;
-use shipland_framework::record::{Comparison, Record, compare, export_csv};
+use shipland_framework::record::{Comparison, Record, compare, compare_signals, export_csv};
 use shipland_framework::registry::Registry;
 use shipland_framework::run::run_to_dir;
 use std::path::{Path, PathBuf};
@@ -66,6 +66,35 @@ enum Command {
         a: PathBuf,
         /// The record file or run folder to compare it with.
         b: PathBuf,
+        /// Compare only these signals (comma-separated patterns with `*` and `?`),
+        /// sample by sample: the records may hold other signals and end otherwise.
+        #[arg(long)]
+        signals: Option<String>,
+    },
+    /// Re-simulate one part of a recorded run from the values recorded at its boundary.
+    ///
+    /// PART is a subgraph file (e.g. models/uav/silver_fox_uav.ron). It is loaded
+    /// where it sat in the run (--prefix, or found from the record), with the run's
+    /// seed, base step and the overrides the run gave it; its inputs are fed what the
+    /// record holds for the signals that fed them. With those recorded at every step
+    /// of their producers, the part's outputs are those of the run, bit for bit:
+    /// check with `shipland compare --signals 'PREFIX/*' RUN_DIR OUT`. With --set, the
+    /// recorded flight is replayed into a changed part.
+    Replay {
+        /// The subgraph file to re-simulate.
+        part: PathBuf,
+        /// The run folder (or record file) to replay from.
+        #[arg(long)]
+        from: PathBuf,
+        /// Where the part sat in the run, e.g. `uav` or `uav2` [default: found from the record].
+        #[arg(long)]
+        prefix: Option<String>,
+        /// Output folder [default: runs/replay-<part file name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a parameter of the part (full path, e.g. `uav/airframe.mass_kg=11`); repeatable.
+        #[arg(long = "set", value_name = "K=V")]
+        sets: Vec<String>,
     },
     /// Write a record as CSV (pandas reads it; units in the header).
     ExportCsv {
@@ -244,16 +273,69 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             print!("{}", describe::dot(&model));
             Ok(ExitCode::SUCCESS)
         }
-        Command::Compare { a, b } => {
+        Command::Compare { a, b, signals } => {
             let ra = Record::open(&record_path(&a)).map_err(|e| Error::Record(e.to_string()))?;
             let rb = Record::open(&record_path(&b)).map_err(|e| Error::Record(e.to_string()))?;
-            let c = compare(&ra, &rb);
+            let c = match signals {
+                None => compare(&ra, &rb),
+                Some(p) => {
+                    let patterns: Vec<String> = p.split(',').map(|s| s.trim().to_string()).collect();
+                    compare_signals(&ra, &rb, &patterns).map_err(Error::Record)?
+                }
+            };
             println!("{c}");
             Ok(if matches!(c, Comparison::Identical { .. }) {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::from(1)
             })
+        }
+        Command::Replay {
+            part,
+            from,
+            prefix,
+            out,
+            sets,
+        } => {
+            let opts = shipland_framework::replay::ReplayOptions {
+                prefix: prefix.clone(),
+                sets,
+            };
+            let out = out.unwrap_or_else(|| {
+                let stem = part
+                    .file_stem()
+                    .map_or("part".into(), |s| s.to_string_lossy().into_owned());
+                Path::new("runs").join(format!("replay-{stem}"))
+            });
+            let replayed = shipland_framework::replay::replay(&part, &from, &out, &registry(), &opts)?;
+            let r = &replayed.run;
+            let s = &r.summary;
+            println!(
+                "replayed {} as `{}` from {}: stopped at t = {} ({})",
+                part.display(),
+                replayed.prefix,
+                from.display(),
+                shipland_framework::time::Time(s.stop.time_ns),
+                s.stop.reason
+            );
+            println!(
+                "  record: {} ({} samples × {} signals, sha256 {})",
+                r.dir.join("record").display(),
+                s.record.samples,
+                s.record.signals,
+                &s.record.sha256[..16]
+            );
+            println!(
+                "  compare: shipland compare --signals '{}/*' {} {}",
+                replayed.prefix,
+                from.display(),
+                r.dir.display()
+            );
+            if let Some(e) = &r.outcome.error {
+                eprintln!("error: {e}");
+                return Ok(ExitCode::from(1));
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::ExportCsv { record, signals, out } => {
             let r = Record::open(&record_path(&record)).map_err(|e| Error::Record(e.to_string()))?;

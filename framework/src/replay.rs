@@ -94,6 +94,13 @@ fn find_prefix(record: &Record, leaves: &[(String, String)]) -> Result<String, E
     }
 }
 
+/// What [`replay`] gives.
+pub struct Replayed {
+    /// Where the part sat in the run.
+    pub prefix: String,
+    pub run: RunResult,
+}
+
 /// Replays `part` (a subgraph file) from the record of run folder (or record file)
 /// `from`, writing its record and summary to `out`.
 pub fn replay(
@@ -102,7 +109,7 @@ pub fn replay(
     out: &Path,
     registry: &Registry,
     opts: &ReplayOptions,
-) -> Result<RunResult, Error> {
+) -> Result<Replayed, Error> {
     let record_path = if from.is_dir() {
         from.join("record")
     } else {
@@ -250,7 +257,7 @@ pub fn replay(
     let end = record.end().stop_time;
     let mut sim = Simulation::new(model);
     let mut next = vec![0usize; feeds.len()];
-    run_driven(
+    let run = run_driven(
         part.display().to_string(),
         part,
         out,
@@ -273,7 +280,8 @@ pub fn replay(
             }
             Ok(true)
         },
-    )
+    )?;
+    Ok(Replayed { prefix, run })
 }
 
 #[cfg(test)]

@@ -1,6 +1,8 @@
 //! Shared helpers of the end-to-end tests.
 #![allow(dead_code, reason = "each test binary uses a different subset")]
 
+pub mod kinds;
+
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError, Vec3};
 use shipland_framework::registry::{Kind, Registry};
@@ -48,6 +50,7 @@ impl Component for Vec3Source {
 pub fn registry() -> Registry {
     let mut r = shipland_components::registry();
     r.register::<Vec3Source>();
+    kinds::register(&mut r);
     r
 }
 
