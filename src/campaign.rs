@@ -1,211 +1,119 @@
 //! `shipland montecarlo`, `merge` and `budget`: campaigns on the command line.
 //!
-//! The framework runs the campaign and writes the rows (`framework::campaign`); here
-//! they become `runs.csv`, `campaign.json` (statistics, and for an autoland the
-//! impact figures), the impact plot and the error budget.
-//!
-//! Impact statistics pool every result named `<component>.impact.error_m` (one per
-//! UAV and run), with `impact.lateral_m`, `impact.vertical_m` and `impact.captured`
-//! of the same component:
-//! - `capture_rate`: captured impacts / impacts;
-//! - `miss_mean_m`, `miss_median_m`: of the distance from the net's centre;
-//! - `cep50_m`: the median distance from the mean point of impact (circular error
-//!   probable, about the impacts' own centre);
-//! - `r95_m`: the 95th percentile of the distance from the net's centre.
-//!
-//! Percentiles are nearest-rank on the sorted values, so they are exact and
-//! deterministic.
+//! The framework runs the campaign, writes `rows.jsonl`, `runs.csv` and
+//! `campaign.json` and computes the statistics as the rows stream by
+//! (`shipland_framework::campaign`). Here the autoland's results are named for it
+//! (the `impacts` pool: each UAV's `impact.*` results), the impact plot is drawn and
+//! the error budget is assembled; the rest is printing.
 
-use crate::plot::figure::{Figure, Panel, Series};
-use serde_json::{Value, json};
+use crate::plot::figure::{Figure, Panel, Series, Style};
+use serde_json::json;
 use shipland_framework::Error;
-use shipland_framework::campaign::runner::{self, Meta, Options, Row};
+use shipland_framework::campaign::output::{self, CampaignSummary};
+use shipland_framework::campaign::rows;
+use shipland_framework::campaign::runner::{self, Options, Row};
 use shipland_framework::campaign::spec::{Campaign, read};
-use shipland_framework::campaign::table;
+use shipland_framework::campaign::stats::PoolSpec;
 use shipland_framework::registry::Registry;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Nearest-rank percentile `p` (0–100) of sorted values.
-fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
-    if sorted.is_empty() {
-        return None;
+/// The autoland's pooled impacts: every `<net_impact component>.impact.*`. A UAV that
+/// never crossed the net's plane (`impact.missed_plane`) is left out of the figures
+/// that need an impact point and counts in those over all with its closest approach.
+pub fn impact_pool() -> PoolSpec {
+    PoolSpec {
+        name: "impacts".into(),
+        value: "impact.error_m".into(),
+        excluded: Some("impact.missed_plane".into()),
+        excluded_means: "never crossed the net's plane (their value is their closest approach to the net's centre)"
+            .into(),
+        point: Some(("impact.lateral_m".into(), "impact.vertical_m".into())),
+        success: Some("impact.captured".into()),
     }
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
-    Some(sorted[rank.min(sorted.len()) - 1])
 }
 
-fn sorted(mut v: Vec<f64>) -> Vec<f64> {
-    v.sort_by(f64::total_cmp);
-    v
-}
+/// Most impact points drawn on the plot (every k-th in run order beyond that).
+const MAX_PLOTTED: usize = 20_000;
 
-/// One UAV's impact in one run.
-#[derive(Clone, Debug)]
-pub struct Impact {
-    pub error_m: f64,
-    pub lateral_m: Option<f64>,
-    pub vertical_m: Option<f64>,
-    pub captured: Option<bool>,
-}
-
-pub fn impacts(rows: &[Row]) -> Vec<Impact> {
-    let mut out = Vec::new();
-    for r in rows {
-        for (k, v) in &r.results {
-            let Some(who) = k.strip_suffix(".impact.error_m") else {
+/// Draws `impacts.{png,svg}` from the rows: the net's outline, the capture region,
+/// the impacts captured and not.
+fn plot_impacts(dir: &Path, files: &[PathBuf]) -> Result<(), Error> {
+    let index = rows::scan(files, |_| {})?;
+    let n = index.len();
+    let step = n.div_ceil(MAX_PLOTTED).max(1);
+    let (mut caught, mut missed) = (Vec::new(), Vec::new());
+    let (mut w, mut h, mut b) = (None, None, None);
+    let mut k = 0usize;
+    index.for_each_in_order(|r: Row| {
+        k += 1;
+        if !(k - 1).is_multiple_of(step) {
+            return Ok(());
+        }
+        for (key, v) in &r.results {
+            let Some(who) = key.strip_suffix(".impact.lateral_m") else {
                 continue;
             };
-            let Some(error_m) = v.as_f64() else { continue };
             let get = |name: &str| r.results.get(&format!("{who}.impact.{name}"));
-            out.push(Impact {
-                error_m,
-                lateral_m: get("lateral_m").and_then(Value::as_f64),
-                vertical_m: get("vertical_m").and_then(Value::as_f64),
-                captured: get("captured").and_then(Value::as_bool),
-            });
+            let (Some(x), Some(y)) = (v.as_f64(), get("vertical_m").and_then(|v| v.as_f64())) else {
+                continue;
+            };
+            w = w.or(get("net_width_m").and_then(|v| v.as_f64()));
+            h = h.or(get("net_height_m").and_then(|v| v.as_f64()));
+            b = b.or(get("wing_span_m").and_then(|v| v.as_f64()));
+            if get("captured").and_then(|v| v.as_bool()) == Some(true) {
+                caught.push((x, y));
+            } else {
+                missed.push((x, y));
+            }
         }
+        Ok(())
+    })?;
+    if caught.is_empty() && missed.is_empty() {
+        return Ok(());
     }
-    out
-}
-
-/// `campaign.json`.
-pub fn summary(rows: &[Row], meta: &Meta) -> Value {
-    let errors = rows.iter().filter(|r| r.stop == "error").count();
-    let imp = impacts(rows);
-    let miss = sorted(imp.iter().map(|i| i.error_m).collect());
-    let captured: Vec<bool> = imp.iter().filter_map(|i| i.captured).collect();
-    let points: Vec<(f64, f64)> = imp.iter().filter_map(|i| Some((i.lateral_m?, i.vertical_m?))).collect();
-    let cep50 = if points.is_empty() {
-        None
-    } else {
-        let n = points.len() as f64;
-        let (my, mz) = (
-            points.iter().map(|p| p.0).sum::<f64>() / n,
-            points.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        percentile(
-            &sorted(
-                points
-                    .iter()
-                    .map(|p| ((p.0 - my).powi(2) + (p.1 - mz).powi(2)).sqrt())
-                    .collect(),
-            ),
-            50.0,
-        )
-    };
-    let mut columns = BTreeMap::new();
-    for c in table::result_columns(rows) {
-        let vals = sorted(
-            rows.iter()
-                .filter_map(|r| r.results.get(&c).and_then(Value::as_f64))
-                .collect(),
-        );
-        if vals.is_empty() {
-            continue;
-        }
-        let n = vals.len() as f64;
-        let mean = vals.iter().sum::<f64>() / n;
-        let var = vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-        columns.insert(
-            c,
-            json!({"n": vals.len(), "mean": mean, "std": var.sqrt(), "min": vals[0], "median": percentile(&vals, 50.0), "max": vals[vals.len() - 1]}),
-        );
-    }
-    json!({
-        "graph": meta.graph,
-        "seed": meta.seed,
-        "runs": rows.len(),
-        "runs_planned": meta.runs,
-        "shard": [meta.shard.0, meta.shard.1],
-        "runs_stopped_by_error": errors,
-        "impacts": imp.len(),
-        "capture_rate": if captured.is_empty() { Value::Null } else { json!(captured.iter().filter(|c| **c).count() as f64 / captured.len() as f64) },
-        "miss_mean_m": if miss.is_empty() { Value::Null } else { json!(miss.iter().sum::<f64>() / miss.len() as f64) },
-        "miss_median_m": percentile(&miss, 50.0),
-        "cep50_m": cep50,
-        "r95_m": percentile(&miss, 95.0),
-        "results": columns,
-    })
-}
-
-/// Writes `runs.csv`, `campaign.json` and, when there are impacts, `impacts.{png,svg}`.
-pub fn write_outputs(dir: &Path, rows: &[Row], meta: &Meta) -> Result<Value, Error> {
-    let io = |p: PathBuf| {
-        move |e| Error::Io {
-            file: p.display().to_string(),
-            source: e,
-        }
-    };
-    let csv = dir.join("runs.csv");
-    std::fs::write(&csv, table::csv(rows, &meta.vary)).map_err(io(csv.clone()))?;
-    let s = summary(rows, meta);
-    let js = dir.join("campaign.json");
-    std::fs::write(&js, serde_json::to_string_pretty(&s).unwrap_or_default() + "\n").map_err(io(js.clone()))?;
-    let imp = impacts(rows);
-    let pts: Vec<(f64, f64)> = imp.iter().filter_map(|i| Some((i.lateral_m?, i.vertical_m?))).collect();
-    if !pts.is_empty() {
-        let (w, h, b) = net_size(rows);
-        let rect = |half_w: f64, half_h: f64| {
-            vec![
-                (-half_w, -half_h),
-                (half_w, -half_h),
-                (half_w, half_h),
-                (-half_w, half_h),
-                (-half_w, -half_h),
-            ]
-        };
-        let mut series = vec![Series {
-            name: format!("net outline {w} m × {h} m"),
-            points: rect(w / 2.0, h / 2.0),
-            style: crate::plot::figure::Style::Line,
-        }];
-        if let Some(b) = b {
-            series.push(Series {
-                name: format!("captured: centre within ±(W − b)/2 = ±{} m", (w - b) / 2.0),
-                points: rect((w - b) / 2.0, h / 2.0),
-                style: crate::plot::figure::Style::Line,
-            });
-        }
+    let (w, h) = (w.unwrap_or(6.0), h.unwrap_or(4.0));
+    let rect = |hw: f64, hh: f64| vec![(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh), (-hw, -hh)];
+    let mut series = vec![Series {
+        name: format!("net outline {w} m × {h} m"),
+        points: rect(w / 2.0, h / 2.0),
+        style: Style::Line,
+    }];
+    if let Some(b) = b {
         series.push(Series {
-            name: "impacts".into(),
-            points: pts,
-            style: crate::plot::figure::Style::Points,
+            name: format!("captured: centre within ±(W − b)/2 = ±{} m", (w - b) / 2.0),
+            points: rect((w - b) / 2.0, h / 2.0),
+            style: Style::Line,
         });
-        let fig = Figure {
-            name: "impacts".into(),
-            title: format!(
-                "Impact points on the net ({} impacts)",
-                imp.iter().filter(|i| i.lateral_m.is_some()).count()
-            ),
-            columns: 1,
-            panels: vec![Panel {
-                title: "net, seen from the approaching UAV".into(),
-                x_label: "lateral [m]".into(),
-                y_label: "vertical [m]".into(),
-                series,
-            }],
-        };
-        crate::plot::figure::render(&fig, dir).map_err(|m| Error::invalid(None, m))?;
     }
-    Ok(s)
-}
-
-/// The net's width and height as reported by the impacts (`impact.net_width_m`,
-/// `impact.net_height_m`, else the defaults' 6 m × 4 m) and the UAV's span
-/// (`impact.wing_span_m`) if reported.
-fn net_size(rows: &[Row]) -> (f64, f64, Option<f64>) {
-    let find = |suffix: &str| {
-        rows.iter()
-            .flat_map(|r| r.results.iter())
-            .find(|(k, _)| k.ends_with(suffix))
-            .and_then(|(_, v)| v.as_f64())
+    let shown = caught.len() + missed.len();
+    series.push(Series {
+        name: format!("captured ({})", caught.len()),
+        points: caught,
+        style: Style::Points,
+    });
+    series.push(Series {
+        name: format!("not captured ({})", missed.len()),
+        points: missed,
+        style: Style::Points,
+    });
+    let thinned = if step > 1 {
+        format!(", every {step}th run drawn")
+    } else {
+        String::new()
     };
-    (
-        find("impact.net_width_m").unwrap_or(6.0),
-        find("impact.net_height_m").unwrap_or(4.0),
-        find("impact.wing_span_m"),
-    )
+    let fig = Figure {
+        name: "impacts".into(),
+        title: format!("Impact points on the net ({shown} that crossed its plane{thinned})"),
+        columns: 1,
+        panels: vec![Panel {
+            title: "net, seen from the approaching UAV".into(),
+            x_label: "lateral [m]".into(),
+            y_label: "vertical [m]".into(),
+            series,
+        }],
+    };
+    crate::plot::figure::render(&fig, dir).map_err(|m| Error::invalid(None, m))?;
+    Ok(())
 }
 
 fn progress_bar(total: usize, label: &str) -> indicatif::ProgressBar {
@@ -235,7 +143,7 @@ pub fn default_threads() -> usize {
 }
 
 /// Runs (or resumes) a campaign and writes its outputs; returns the folder and summary.
-pub fn montecarlo(registry: &Registry, a: McArgs) -> Result<(PathBuf, Value), Error> {
+pub fn montecarlo(registry: &Registry, a: McArgs) -> Result<(PathBuf, CampaignSummary), Error> {
     let c = read(&a.graph, a.runs, a.seed)?;
     let shard = a
         .shard
@@ -270,113 +178,25 @@ pub fn montecarlo(registry: &Registry, a: McArgs) -> Result<(PathBuf, Value), Er
             ran.ran
         );
     }
-    let rows = ran.rows;
-    let meta =
-        runner::read_meta(&out)?.ok_or_else(|| Error::invalid(None, "the campaign folder lost its meta.json"))?;
-    let s = write_outputs(&out, &rows, &meta)?;
+    let files = [out.join("rows.jsonl")];
+    let s = output::write_outputs(&out, &files, &ran.meta, &[impact_pool()])?;
+    plot_impacts(&out, &files)?;
     Ok((out, s))
 }
 
 fn run_with_bar(c: &Campaign, registry: &Registry, opts: &Options, label: &str) -> Result<runner::Ran, Error> {
     let range = runner::shard_range(c.runs, opts.shard);
     let pb = progress_bar(range.len(), label);
-    let rows = runner::run(c, registry, opts, &|done, _| pb.set_position(done as u64));
+    let ran = runner::run(c, registry, opts, &|done, _| pb.set_position(done as u64));
     pb.finish_and_clear();
-    rows
+    ran
 }
 
 /// Merges shard folders into one campaign folder.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Value, Error> {
-    let mut metas = Vec::new();
-    let mut rows: BTreeMap<usize, Row> = BTreeMap::new();
-    for d in dirs {
-        let m = runner::read_meta(d)?
-            .ok_or_else(|| Error::invalid(None, format!("{}: no meta.json: not a campaign folder", d.display())))?;
-        let (rs, torn) = runner::read_rows(d)?;
-        if torn {
-            return Err(Error::invalid(
-                None,
-                format!(
-                    "{}: its last row is half-written: resume that shard before merging",
-                    d.display()
-                ),
-            ));
-        }
-        for r in rs {
-            if rows.get(&r.run).is_some_and(|old| *old != r) {
-                return Err(Error::invalid(
-                    None,
-                    format!(
-                        "run {} differs between shards ({}): they are not the same campaign",
-                        r.run,
-                        d.display()
-                    ),
-                ));
-            }
-            rows.insert(r.run, r);
-        }
-        metas.push((d.clone(), m));
-    }
-    let Some((_, first)) = metas.first().cloned() else {
-        return Err(Error::invalid(None, "merge needs at least one campaign folder"));
-    };
-    for (d, m) in &metas {
-        let same = m.graph_sha256 == first.graph_sha256
-            && m.model_fingerprint == first.model_fingerprint
-            && m.runs == first.runs
-            && m.seed == first.seed
-            && m.vary == first.vary
-            && m.extra_sets == first.extra_sets;
-        if !same {
-            return Err(Error::invalid(
-                None,
-                format!(
-                    "{} is another campaign than {} (graph, runs, seed or what varies differ)",
-                    d.display(),
-                    metas[0].0.display()
-                ),
-            ));
-        }
-    }
-    let missing: Vec<usize> = (0..first.runs).filter(|i| !rows.contains_key(i)).collect();
-    if !missing.is_empty() {
-        let list: Vec<String> = missing.iter().take(10).map(usize::to_string).collect();
-        return Err(Error::invalid(
-            None,
-            format!(
-                "{} of {} runs are missing (runs {}{}); finish their shards first",
-                missing.len(),
-                first.runs,
-                list.join(", "),
-                if missing.len() > 10 { ", …" } else { "" }
-            ),
-        ));
-    }
-    std::fs::create_dir_all(out).map_err(|e| Error::Io {
-        file: out.display().to_string(),
-        source: e,
-    })?;
-    let meta = Meta { shard: (0, 1), ..first };
-    let meta_path = out.join("meta.json");
-    std::fs::write(
-        &meta_path,
-        serde_json::to_string_pretty(&meta).unwrap_or_default() + "\n",
-    )
-    .map_err(|e| Error::Io {
-        file: meta_path.display().to_string(),
-        source: e,
-    })?;
-    let rows: Vec<Row> = rows.into_values().collect();
-    let text: String = rows
-        .iter()
-        .map(|r| serde_json::to_string(r).unwrap_or_default() + "\n")
-        .collect();
-    let rows_path = out.join("rows.jsonl");
-    std::fs::write(&rows_path, text).map_err(|e| Error::Io {
-        file: rows_path.display().to_string(),
-        source: e,
-    })?;
-    write_outputs(out, &rows, &meta)
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<CampaignSummary, Error> {
+    let s = output::merge(dirs, out, &[impact_pool()])?;
+    plot_impacts(out, &[out.join("rows.jsonl")])?;
+    Ok(s)
 }
 
 /// One line of the error budget.
@@ -389,6 +209,32 @@ pub struct BudgetLine {
     pub share_of_mean_square: f64,
 }
 
+/// The mean square of every result matching `metric` in a campaign folder, streamed.
+fn mean_square(dir: &Path, metric: &str) -> Result<f64, Error> {
+    let (mut sum, mut n) = (0.0, 0u64);
+    let index = rows::scan(&[dir.join("rows.jsonl")], |_| {})?;
+    index.for_each_in_order(|r| {
+        for (_, v) in r
+            .results
+            .iter()
+            .filter(|(k, _)| shipland_framework::record::glob_match(metric, k))
+        {
+            if let Some(x) = v.as_f64().filter(|_| !v.is_boolean()) {
+                sum += x * x;
+                n += 1;
+            }
+        }
+        Ok(())
+    })?;
+    if n == 0 {
+        return Err(Error::invalid(
+            None,
+            format!("no result matches the metric `{metric}`; name one with --metric (e.g. `*.impact.error_m`)"),
+        ));
+    }
+    Ok(sum / n as f64)
+}
+
 /// Reruns the campaign with each error source off in turn.
 pub fn budget(
     registry: &Registry,
@@ -398,7 +244,7 @@ pub fn budget(
     metric: &str,
     out: Option<PathBuf>,
     sets: &[String],
-) -> Result<(PathBuf, Value), Error> {
+) -> Result<(PathBuf, serde_json::Value), Error> {
     let c = read(graph, runs, None)?;
     if c.error_sources.is_empty() {
         return Err(Error::invalid(
@@ -415,28 +261,14 @@ pub fn budget(
         .map_or("campaign".into(), |s| s.to_string_lossy().into_owned());
     let out = out.unwrap_or_else(|| Path::new("runs").join("budgets").join(&stem));
     let threads = threads.unwrap_or_else(default_threads);
-    let mean_square = |rows: &[Row]| -> Result<f64, Error> {
-        let v: Vec<f64> = rows
-            .iter()
-            .flat_map(|r| r.results.iter())
-            .filter(|(k, _)| shipland_framework::record::glob_match(metric, k))
-            .filter_map(|(_, v)| v.as_f64())
-            .collect();
-        if v.is_empty() {
-            return Err(Error::invalid(
-                None,
-                format!("no result matches the metric `{metric}`; name one with --metric (e.g. `*.impact.error_m`)"),
-            ));
-        }
-        Ok(v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64)
-    };
     let base_opts = Options {
         threads,
         shard: (0, 1),
         out: out.join("all_sources"),
         extra_sets: sets.to_vec(),
     };
-    let base = mean_square(&run_with_bar(&c, registry, &base_opts, "all sources")?.rows)?;
+    run_with_bar(&c, registry, &base_opts, "all sources")?;
+    let base = mean_square(&base_opts.out, metric)?;
     let mut lines = Vec::new();
     for s in &c.error_sources {
         let dir = out.join(
@@ -451,7 +283,8 @@ pub fn budget(
             out: dir,
             extra_sets: sets.iter().chain(&s.off).cloned().collect(),
         };
-        let ms = mean_square(&run_with_bar(&c, registry, &opts, &format!("{} off", s.name))?.rows)?;
+        run_with_bar(&c, registry, &opts, &format!("{} off", s.name))?;
+        let ms = mean_square(&opts.out, metric)?;
         lines.push(BudgetLine {
             source: s.name.clone(),
             mean_square_off: ms,
@@ -472,7 +305,7 @@ pub fn budget(
                 .map(|(i, l)| Series {
                     name: l.source.clone(),
                     points: vec![(i as f64, 0.0), (i as f64, 100.0 * l.share_of_mean_square)],
-                    style: crate::plot::figure::Style::Bar,
+                    style: Style::Bar,
                 })
                 .collect(),
         }],
@@ -485,86 +318,4 @@ pub fn budget(
         source: e,
     })?;
     Ok((out, v))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn row(run: usize, results: &[(&str, Value)]) -> Row {
-        Row {
-            run,
-            seed: run as u64,
-            varied: vec![],
-            stop: "signal".into(),
-            stop_time_s: 1.0,
-            reason: String::new(),
-            results: results.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
-        }
-    }
-
-    fn meta(runs: usize) -> Meta {
-        Meta {
-            graph: "g.ron".into(),
-            graph_sha256: String::new(),
-            model_fingerprint: String::new(),
-            runs,
-            seed: 0,
-            vary: vec![],
-            extra_sets: vec![],
-            shard: (0, 1),
-        }
-    }
-
-    #[test]
-    fn nearest_rank_percentiles() {
-        let v: Vec<f64> = (1..=10).map(f64::from).collect();
-        assert_eq!(percentile(&v, 50.0), Some(5.0));
-        assert_eq!(percentile(&v, 95.0), Some(10.0));
-        assert_eq!(percentile(&v, 0.0), Some(1.0));
-        assert_eq!(percentile(&[], 50.0), None);
-    }
-
-    /// Four impacts at known places: the statistics follow from their definitions.
-    #[test]
-    fn impact_statistics_follow_their_definitions() {
-        let imp = |lat: f64, ver: f64, captured: bool| {
-            vec![
-                ("net.impact.error_m", json!((lat * lat + ver * ver).sqrt())),
-                ("net.impact.lateral_m", json!(lat)),
-                ("net.impact.vertical_m", json!(ver)),
-                ("net.impact.captured", json!(captured)),
-            ]
-        };
-        let rows = vec![
-            row(0, &imp(3.0, 4.0, false)), // 5 m from the centre
-            row(1, &imp(1.0, 0.0, true)),
-            row(2, &imp(-1.0, 0.0, true)),
-            row(3, &imp(0.0, 2.0, true)),
-        ];
-        let s = summary(&rows, &meta(4));
-        assert_eq!(s["impacts"], 4);
-        assert_eq!(s["capture_rate"], 0.75);
-        assert_eq!(s["miss_mean_m"], (5.0 + 1.0 + 1.0 + 2.0) / 4.0);
-        assert_eq!(s["miss_median_m"], 1.0); // sorted 1, 1, 2, 5: nearest rank 2
-        assert_eq!(s["r95_m"], 5.0);
-        // Mean point of impact (0.75, 1.5); distances to it sorted, second is the median.
-        let mpi = (0.75, 1.5);
-        let mut d: Vec<f64> = [(3.0, 4.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 2.0)]
-            .iter()
-            .map(|(a, b): &(f64, f64)| ((a - mpi.0).powi(2) + (b - mpi.1).powi(2)).sqrt())
-            .collect();
-        d.sort_by(f64::total_cmp);
-        assert_eq!(s["cep50_m"], d[1]);
-    }
-
-    #[test]
-    fn a_campaign_without_impacts_has_null_impact_figures() {
-        let rows = vec![row(0, &[("out.mean", json!(0.5))]), row(1, &[("out.mean", json!(1.5))])];
-        let s = summary(&rows, &meta(2));
-        assert_eq!(s["impacts"], 0);
-        assert!(s["capture_rate"].is_null() && s["cep50_m"].is_null());
-        assert_eq!(s["results"]["out.mean"]["mean"], 1.0);
-        assert_eq!(s["results"]["out.mean"]["median"], 0.5);
-    }
 }

@@ -202,18 +202,38 @@ fn main() -> ExitCode {
     }
 }
 
-fn print_campaign(dir: &Path, s: &serde_json::Value) {
+fn print_campaign(dir: &Path, s: &shipland_framework::campaign::output::CampaignSummary) {
     println!(
-        "campaign {}: {} runs ({} stopped by an error)",
-        s["graph"].as_str().unwrap_or(""),
-        s["runs"],
-        s["runs_stopped_by_error"]
+        "campaign {}: {} runs ({} stopped by an error, {} refused)",
+        s.graph, s.runs, s.runs_stopped_by_error, s.runs_refused
     );
-    if s["impacts"].as_u64().unwrap_or(0) > 0 {
+    if let Some(p) = s.stats.pools.get("impacts").filter(|p| p.members > 0) {
+        let f = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.3}"));
         println!(
-            "  impacts {}: capture rate {}, miss mean {} m, median {} m, CEP50 {} m, R95 {} m",
-            s["impacts"], s["capture_rate"], s["miss_mean_m"], s["miss_median_m"], s["cep50_m"], s["r95_m"]
+            "  {} UAV approaches: {} crossed the net's plane, {} did not; captured {} ({})",
+            p.members,
+            p.included,
+            p.excluded,
+            p.successes,
+            p.success_rate.map_or("—".into(), |r| format!("{:.1} %", 100.0 * r))
         );
+        let i = &p.over_included;
+        println!(
+            "  over the {} that crossed: miss mean {} m, median {} m, CEP50 {} m, R95 {} m",
+            i.n,
+            f(i.mean),
+            f(i.median),
+            f(i.cep50),
+            f(i.r95)
+        );
+        if p.excluded > 0 {
+            println!(
+                "  over all {} (closest approach for those that did not cross): median {} m, R95 {} m",
+                p.over_all.n,
+                f(p.over_all.median),
+                f(p.over_all.r95)
+            );
+        }
     }
     println!("  {}", dir.join("runs.csv").display());
     println!("  {}", dir.join("campaign.json").display());

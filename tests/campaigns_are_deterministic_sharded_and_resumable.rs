@@ -52,6 +52,11 @@ fn runs_csv_is_identical_for_any_threads_and_for_merged_shards() {
     let out = common::shipland(&args);
     assert!(out.status.success(), "{}", common::text(&out.stderr));
     assert_eq!(csv(&merged), reference);
+    // The statistics too, to the last bit: they are taken over the rows in run order.
+    let json = |dir: &Path| std::fs::read_to_string(dir.join("campaign.json")).unwrap();
+    assert_eq!(json(&two), json(&one));
+    let strip_shard = |t: String| t.replace("\"shard\": [\n    0,\n    1\n  ]", "");
+    assert_eq!(strip_shard(json(&merged)), strip_shard(json(&one)));
 
     // Each run's row depends only on the campaign seed and its index: the first run of
     // shard 1 is run 13 (40 · 1/3 rounded down) and its row is the reference's.
@@ -181,4 +186,66 @@ fn set_applies_to_every_run() {
     for (x, y) in last(&a).into_iter().zip(last(&b)) {
         assert!((x - 1.0).abs() < 0.3 && (y - 2.0).abs() < 0.3, "{x} {y}");
     }
+}
+
+/// A campaign is recognised by its model, not by how its graph's path is spelled.
+#[test]
+fn the_same_campaign_resumes_whatever_the_path_spelling() {
+    let d = common::scratch("campaign_spelling").join("c");
+    mc(&["--runs", "6", "--out", d.to_str().unwrap()]);
+    let other = "./models/examples/../examples/lag_campaign.ron";
+    let out = common::shipland(&["montecarlo", other, "--runs", "6", "--out", d.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    assert!(common::text(&out.stdout).contains("6 runs were already done, 0 run now"));
+}
+
+/// Runs whose drawn values are refused, or whose component panics, become rows with
+/// their reason; the campaign goes on and counts them.
+#[test]
+fn refused_and_panicking_runs_are_rows_and_the_campaign_goes_on() {
+    use shipland_framework::campaign::{output, runner, spec, stats::PoolSpec};
+    let d = common::scratch("campaign_failures");
+    let graph = d.join("g.ron");
+    std::fs::write(
+        &graph,
+        r#"Graph(
+    base_rate_hz: 10, seed: 5, stop: (time_s: 1.0),
+    components: [
+        (name: "src", kind: "constant", params: (value: 1.0, unit: "m")),
+        (name: "lag", kind: "first_order_lag"),
+        (name: "bug", kind: "test_panic", params: (at_s: 100.0)),
+        (name: "out", kind: "probe"),
+    ],
+    connections: ["src.y -> lag.u", "lag.y -> out.u"],
+    campaign: (runs: 40, vary: [
+        (set: "lag.tau_s", dist: Uniform(lo: -0.5, hi: 1.0)),
+        (set: "bug.at_s", dist: Choice(["0.5", "100.0"])),
+    ]),
+)"#,
+    )
+    .unwrap();
+    let c = spec::read(&graph, None, None).unwrap();
+    let opts = runner::Options {
+        threads: 2,
+        shard: (0, 1),
+        out: d.join("c"),
+        extra_sets: vec![],
+    };
+    let ran = runner::run(&c, &common::registry(), &opts, &|_, _| {}).unwrap();
+    assert_eq!(ran.ran, 40);
+    let s = output::write_outputs(&opts.out, &[opts.out.join("rows.jsonl")], &ran.meta, &[] as &[PoolSpec]).unwrap();
+    let (refused, errors) = (s.runs_refused, s.runs_stopped_by_error);
+    assert!(refused > 3 && errors > 3, "refused {refused}, errors {errors}");
+    assert_eq!(s.runs, 40);
+    let csv = std::fs::read_to_string(opts.out.join("runs.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 41);
+    let rows = std::fs::read_to_string(opts.out.join("rows.jsonl")).unwrap();
+    assert!(
+        rows.contains(r#""stop":"refused""#) && rows.contains("tau_s must be > 0 s"),
+        "{rows}"
+    );
+    assert!(
+        rows.contains("at t = 0.5 s: component bug: panicked in update(): index out of bounds"),
+        "{rows}"
+    );
 }

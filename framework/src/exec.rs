@@ -33,7 +33,7 @@
 //! Nothing here reads a clock or iterates a hash map: the same model and seed give
 //! the same sequence of values on every run and machine.
 
-use crate::component::{Around, FinishCtx, Inputs, OutputCtx, Reports, UpdateCtx};
+use crate::component::{Around, FinishCtx, Inputs, OutputCtx, Reports, StepError, UpdateCtx};
 use crate::error::Error;
 use crate::graph::build::Model;
 use crate::time::Time;
@@ -96,6 +96,23 @@ enum Phase {
     Inputs,
     /// The output pass has run: outputs are those of this instant.
     Outputs,
+}
+
+/// Calls a component, turning a panic into its error (`panicked in update(): …`):
+/// a bug in one block stops the run like any other error, with its block, call and
+/// time, and the record and summary are closed as for any other error.
+fn catch(call: impl FnOnce() -> Result<(), StepError>, name: &str) -> Result<(), StepError> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(call)) {
+        Ok(r) => r,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "(no message)".into());
+            Err(StepError(format!("panicked in {name}(): {what}")))
+        }
+    }
 }
 
 /// An empty packet: what a record holds for a byte-packet signal not written at a step.
@@ -338,7 +355,7 @@ impl Simulation {
                 written: wouts,
                 reports: &mut self.reports[bi],
             };
-            let r = block.comp.output(&mut ctx);
+            let r = catch(|| block.comp.output(&mut ctx), "output");
             let violation = ctx.inputs.violation();
             r.map_err(|e| Error::Component {
                 time: t,
@@ -430,7 +447,7 @@ impl Simulation {
                 inputs,
                 reports: &mut self.reports[bi],
             };
-            block.comp.update(&mut ctx).map_err(|e| Error::Component {
+            catch(|| block.comp.update(&mut ctx), "update").map_err(|e| Error::Component {
                 time: t,
                 component: block.path.clone(),
                 message: e.0,
@@ -508,7 +525,14 @@ impl Simulation {
         if !self.finished {
             self.finished = true;
             for (b, r) in self.model.blocks.iter_mut().zip(&mut self.reports) {
-                b.comp.finish(&mut FinishCtx { time: t, reports: r });
+                // A panic in `finish` loses only that block's final reports.
+                let _ = catch(
+                    || {
+                        b.comp.finish(&mut FinishCtx { time: t, reports: r });
+                        Ok(())
+                    },
+                    "finish",
+                );
             }
         }
     }

@@ -200,11 +200,55 @@ impl Component for Unsaveable {
     }
 }
 
+/// `test_panic`: panics in `update` from `at_s` on (a bug in a block).
+#[derive(Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct PanicParams {
+    /// When it panics.
+    #[schemars(extend("unit" = "s", "range" = "[0, inf)"))]
+    pub at_s: f64,
+}
+
+pub struct Panics {
+    at_s: f64,
+    y: OutputPort<f64>,
+}
+
+impl Kind for Panics {
+    const NAME: &'static str = "test_panic";
+    const SUMMARY: &'static str = "test only: panics";
+    type Params = PanicParams;
+    fn defaults() -> String {
+        shipland_framework::registry::defaults_of::<PanicParams>()
+    }
+    fn build(p: PanicParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
+        let y = b.output::<f64>("y", "1", "zero");
+        Ok(Box::new(Panics { at_s: p.at_s, y }))
+    }
+}
+
+impl Component for Panics {
+    fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        ctx.set(self.y, 0.0);
+        Ok(())
+    }
+    fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
+        let v: Vec<f64> = Vec::new();
+        if ctx.time_s() >= self.at_s {
+            // An out-of-bounds index: the kind of bug a model may hide.
+            let _ = v[ctx.step() as usize];
+        }
+        Ok(())
+    }
+    shipland_framework::stateless!();
+}
+
 /// Registers the test kinds.
 pub fn register(r: &mut Registry) {
     r.register::<PacketSource>()
         .register::<PacketCount>()
         .register::<Stepper>()
         .register::<Table>()
-        .register::<Unsaveable>();
+        .register::<Unsaveable>()
+        .register::<Panics>();
 }

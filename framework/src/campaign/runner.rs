@@ -21,20 +21,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, mpsc};
 
-/// The results of one run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Row {
-    pub run: usize,
-    pub seed: u64,
-    /// The drawn values, in the order of the campaign's `vary`, as RON text.
-    pub varied: Vec<String>,
-    /// `time`, `signal` or `error`.
-    pub stop: String,
-    pub stop_time_s: f64,
-    pub reason: String,
-    /// Reported results, `component.key` → value.
-    pub results: BTreeMap<String, serde_json::Value>,
-}
+pub use super::rows::Row;
 
 /// What identifies a campaign's output folder.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -172,36 +159,6 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
-/// Reads the rows of a campaign folder; a half-written last line is dropped (and
-/// reported as `true`), any other bad line is an error.
-pub fn read_rows(dir: &Path) -> Result<(Vec<Row>, bool), Error> {
-    let path = dir.join("rows.jsonl");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), false)),
-        Err(e) => return Err(io(&path)(e)),
-    };
-    let mut rows = Vec::new();
-    let lines: Vec<&str> = text.split_inclusive('\n').collect();
-    for (n, line) in lines.iter().enumerate() {
-        match serde_json::from_str::<Row>(line.trim_end()) {
-            Ok(r) => rows.push(r),
-            Err(_) if n + 1 == lines.len() && !line.ends_with('\n') => return Ok((rows, true)),
-            Err(e) => {
-                return Err(Error::invalid(
-                    None,
-                    format!(
-                        "{}:{}: not a campaign row ({e}); the folder is damaged: delete the line or the folder",
-                        path.display(),
-                        n + 1
-                    ),
-                ));
-            }
-        }
-    }
-    Ok((rows, false))
-}
-
 pub fn read_meta(dir: &Path) -> Result<Option<Meta>, Error> {
     let path = dir.join("meta.json");
     match std::fs::read_to_string(&path) {
@@ -277,19 +234,19 @@ pub fn run_one(c: &Campaign, registry: &Registry, prepared: &Prepared, index: us
     }
 }
 
-/// What [`run`] did.
+/// What [`run`] did. The rows are in the folder's `rows.jsonl`.
 #[derive(Debug)]
 pub struct Ran {
-    /// All rows of the shard, sorted by run.
-    pub rows: Vec<Row>,
     /// Runs found already done in the folder (not run again).
     pub resumed: usize,
     /// Runs made now.
     pub ran: usize,
+    /// What names the campaign (as written to `meta.json`).
+    pub meta: Meta,
 }
 
-/// Runs the campaign's missing runs of this shard; returns all its rows, sorted by run.
-/// `progress(done, total)` is called after each run.
+/// Runs the campaign's missing runs of this shard, appending each finished run to
+/// `rows.jsonl` at once. `progress(done, total)` is called after each run.
 pub fn run(
     c: &Campaign,
     registry: &Registry,
@@ -322,30 +279,33 @@ pub fn run(
         )
         .map_err(io(&meta_path))?,
     }
-    let (mut rows, torn) = read_rows(&opts.out)?;
     let rows_path = opts.out.join("rows.jsonl");
-    if torn {
-        // Rewrite without the half-written line, so that appends start on a line of their own.
-        let text: String = rows
-            .iter()
-            .map(|r| serde_json::to_string(r).unwrap_or_default() + "\n")
-            .collect();
-        std::fs::write(&rows_path, text).map_err(io(&rows_path))?;
-    }
     let range = shard_range(c.runs, opts.shard);
-    let done: BTreeSet<usize> = rows.iter().map(|r| r.run).collect();
-    if let Some(r) = rows.iter().find(|r| !range.contains(&r.run)) {
+    // The rows already there: each must be one of this shard's runs, with its seed.
+    let mut stray = None;
+    let index = super::rows::scan(std::slice::from_ref(&rows_path), |r| {
+        if stray.is_none() && (!range.contains(&r.run) || r.seed != run_seed(c.seed, r.run)) {
+            stray = Some((r.run, r.seed));
+        }
+    })?;
+    if let Some((run, seed)) = stray {
         return Err(Error::invalid(
             None,
             format!(
-                "{}: run {} is not in shard {}/{}",
+                "{}: run {run} (seed {seed}) does not belong to this campaign's shard {}/{} (runs {}–{}, seeds from campaign seed {}); the folder is damaged or holds another campaign: delete it",
                 rows_path.display(),
-                r.run,
                 opts.shard.0,
-                opts.shard.1
+                opts.shard.1,
+                range.start,
+                range.end.saturating_sub(1),
+                c.seed
             ),
         ));
     }
+    if !index.torn.is_empty() {
+        super::rows::drop_torn_line(&rows_path)?;
+    }
+    let done: BTreeSet<usize> = index.runs().collect();
     let todo: Vec<usize> = range.clone().filter(|i| !done.contains(i)).collect();
     let total = range.len();
     progress(done.len(), total);
@@ -359,6 +319,7 @@ pub fn run(
     let (tx, rx) = mpsc::channel::<Row>();
     let threads = opts.threads.max(1).min(todo.len().max(1));
     let mut first_error = None;
+    let mut finished = done.len();
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
@@ -380,18 +341,17 @@ pub fn run(
                 first_error.get_or_insert(io(&rows_path)(e));
                 next.store(todo.len(), Ordering::Relaxed);
             }
-            rows.push(row);
-            progress(rows.len(), total);
+            finished += 1;
+            progress(finished, total);
         }
     });
     if let Some(e) = first_error {
         return Err(e);
     }
-    rows.sort_by_key(|r| r.run);
     Ok(Ran {
-        rows,
         resumed: done.len(),
         ran: todo.len(),
+        meta,
     })
 }
 

@@ -1,13 +1,12 @@
-//! `runs.csv`: one row per run, sorted by run index.
+//! `runs.csv`: one row per run, sorted by run index, written a line at a time
+//! ([`super::output`] streams the rows).
 //!
 //! Columns: `run`, `seed`, one per varied parameter (its `set` name), `stop`,
 //! `stop_time_s`, then every reported result (`component.key`) that any run has,
 //! in name order. Floats are printed to round-trip exactly; a result a run did not
 //! report is an empty cell.
 
-use super::runner::Row;
-use std::collections::BTreeSet;
-use std::fmt::Write;
+use super::rows::Row;
 
 fn cell(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
@@ -32,30 +31,25 @@ pub fn json_cell(v: &serde_json::Value) -> String {
     }
 }
 
-/// The result columns of a set of rows.
-pub fn result_columns(rows: &[Row]) -> Vec<String> {
-    let set: BTreeSet<&String> = rows.iter().flat_map(|r| r.results.keys()).collect();
-    set.into_iter().cloned().collect()
-}
-
-/// `runs.csv` text; `vary` names the varied parameters in order.
-pub fn csv(rows: &[Row], vary: &[String]) -> String {
-    let mut rows: Vec<&Row> = rows.iter().collect();
-    rows.sort_by_key(|r| r.run);
-    let owned: Vec<Row> = rows.iter().map(|r| (*r).clone()).collect();
-    let cols = result_columns(&owned);
-    let mut s = String::new();
+/// The header line of `runs.csv`: `vary` names the varied parameters in order,
+/// `columns` the result columns.
+pub fn csv_header(vary: &[String], columns: &[String]) -> String {
     let mut head = vec!["run".to_string(), "seed".to_string()];
     head.extend(vary.iter().map(|v| cell(v)));
     head.extend(["stop".to_string(), "stop_time_s".to_string()]);
-    head.extend(cols.iter().map(|c| cell(c)));
-    let _ = writeln!(s, "{}", head.join(","));
-    for r in rows {
-        let mut line = vec![r.run.to_string(), r.seed.to_string()];
-        line.extend(r.varied.iter().map(|v| cell(v)));
-        line.extend([r.stop.clone(), format!("{:?}", r.stop_time_s)]);
-        line.extend(cols.iter().map(|c| r.results.get(c).map(json_cell).unwrap_or_default()));
-        let _ = writeln!(s, "{}", line.join(","));
-    }
-    s
+    head.extend(columns.iter().map(|c| cell(c)));
+    head.join(",") + "\n"
+}
+
+/// One line of `runs.csv`.
+pub fn csv_line(r: &Row, columns: &[String]) -> String {
+    let mut line = vec![r.run.to_string(), r.seed.to_string()];
+    line.extend(r.varied.iter().map(|v| cell(v)));
+    line.extend([cell(&r.stop), format!("{:?}", r.stop_time_s)]);
+    line.extend(
+        columns
+            .iter()
+            .map(|c| r.results.get(c).map(json_cell).unwrap_or_default()),
+    );
+    line.join(",") + "\n"
 }
