@@ -3,6 +3,9 @@
 //! Exit codes: 0 success; 1 a run stopped by an error, or records that differ;
 //! 2 bad input (a graph, parameter or record that cannot be used).
 
+// The doc comments of the commands are their `--help` text (clap), where `<name>`
+// placeholders are meant, not HTML.
+#![allow(rustdoc::invalid_html_tags)]
 #![expect(
     clippy::result_large_err,
     reason = "the framework's Error carries its places by value; it is built once per failed command"

@@ -5,11 +5,6 @@
 //! models loaded from memory, freshness of byte packets, and what the fingerprint
 //! covers.
 
-#![expect(
-    clippy::result_large_err,
-    reason = "the framework's Error carries its places by value"
-)]
-
 mod common;
 
 use shipland_framework::Error;

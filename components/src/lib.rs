@@ -9,6 +9,7 @@
 //! before reading a graph); [`registry`] is a registry holding just the built-ins,
 //! for tests and doc examples.
 
+#![forbid(unsafe_code)]
 pub mod generic;
 
 /// The README's Rust examples, compiled and run as doc tests.

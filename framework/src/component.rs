@@ -650,7 +650,6 @@ pub struct Inputs<'a> {
 }
 
 impl<'a> Inputs<'a> {
-    #[expect(clippy::too_many_arguments, reason = "internal constructor called from two places")]
     pub(crate) fn new(
         signals: Around<'a, Value>,
         written: Around<'a, u64>,

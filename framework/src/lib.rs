@@ -8,6 +8,7 @@
 //! block implements; [`value`], [`time`], [`rng`], [`math`] and [`state`] are its
 //! vocabulary.
 
+#![forbid(unsafe_code)]
 #![expect(
     clippy::result_large_err,
     reason = "an Error is built once, when a load or run fails; it carries names and places by value so that its message needs nothing else"

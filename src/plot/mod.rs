@@ -2,10 +2,10 @@
 //!
 //! Order: open the record → pick the signals each figure wants by name and type →
 //! lay the figure out as panels → draw it once per backend. Figures:
-//! - `trajectory`: every `*.position` and `*.net_center` (Vec3 [m]) in three projections — top view
+//! - `trajectory`: every `*.position` and `*.net_center` (Vec3 \[m\]) in three projections — top view
 //!   (East–North), side view (East–Up) and front view (North–Up) — like the paper's
 //!   figure 8;
-//! - `attitude`: every `*.euler` (Vec3 [rad]) in degrees against time;
+//! - `attitude`: every `*.euler` (Vec3 \[rad\]) in degrees against time;
 //! - `controls`: bank `*.phi`, load factor `*.n_z`, throttle `*.delta_t` and thrust
 //!   `*.thrust` against time (figure 9);
 //! - `signals`: every scalar signal against time, when none of the above applies.

@@ -19,6 +19,7 @@
 //! `register_all` calls it); [`registry`] holds just these kinds, for tests and doc
 //! examples.
 
+#![forbid(unsafe_code)]
 pub mod aero;
 pub mod autopilot;
 pub mod engine;

@@ -113,7 +113,7 @@ impl CutRule {
 
 /// The lateral PID: cross-track error → turn-rate command.
 ///
-/// With y the cross-track error (left of the line positive, y = −p_e[1]) and ẏ
+/// With y the cross-track error (left of the line positive, y = −p_e\[1\]) and ẏ
 /// its rate relative to the line, a turn at rate r accelerates the UAV across
 /// the line at ÿ = U r, U ≈ V_a cos(crab) the airspeed's along-track part (taken
 /// as the commanded airspeed v_c: a few per cent off in a crosswind). The law
@@ -152,7 +152,7 @@ impl LateralLaw {
         }
     }
 
-    /// The turn-rate command [rad/s] for cross-track error `y` [m] (left
+    /// The turn-rate command \[rad/s\] for cross-track error `y` \[m\] (left
     /// positive), its rate `y_dot` [m/s], the integral `integral` [m s], at
     /// along-track speed `u` [m/s], limited to `r_max`; and the integral after
     /// `dt` s.
@@ -177,7 +177,7 @@ impl LateralLaw {
 
 /// The vertical PID: height above the line → climb-rate command.
 ///
-/// With e the height above the line (e = −p_e[2]) and B its unit normal (up),
+/// With e the height above the line (e = −p_e\[2\]) and B its unit normal (up),
 /// ė = Bᵀ w = B_hᵀ w_h + B_z (ḣ − ḣ_line) for the relative velocity w. The
 /// autopilot's climb-rate loop makes ḣ = c + d below its bandwidth, d what it
 /// lets through (it holds the *air-relative* climb rate, so a vertical gust
@@ -213,7 +213,7 @@ impl VerticalLaw {
         }
     }
 
-    /// The climb-rate command [m/s] for height `e` [m] above the line of frame
+    /// The climb-rate command \[m/s\] for height `e` \[m\] above the line of frame
     /// `f`, the velocity `w` [m/s] relative to the line (vertical part included:
     /// ė = Bᵀ w), the line's own climb rate `h_dot_line` [m/s] and the integral
     /// `integral` [m s], limited to ±`climb_rate_max_mps`; and the integral

@@ -47,7 +47,7 @@ pub fn unit(a: Vec3) -> Option<Vec3> {
     (n > 1e-12 && n.is_finite()).then(|| scale(1.0 / n, a))
 }
 
-/// The ship's heading ψ [rad] from the horizontal part of the net's diagonal
+/// The ship's heading ψ \[rad\] from the horizontal part of the net's diagonal
 /// p2 − p1 (antenna 1 at the lower starboard corner, antenna 2 at the upper port
 /// corner): the diagonal's horizontal part points to port, 90° left of the bow,
 /// so ψ = atan2(d_y, d_x) − π/2, wrapped to (−π, π]. Roll turns the diagonal
@@ -61,18 +61,18 @@ pub fn heading_from_diagonal(p1: Vec3, p2: Vec3) -> f64 {
 /// The glideslope of PAPER-NOTES section III, stabilised.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Glideslope {
-    /// p_t, the net's centre (the line's bottom end) in {U} [m].
+    /// p_t, the net's centre (the line's bottom end) in {U} \[m\].
     pub p_t: Vec3,
-    /// n̂, the net's normal, horizontal, pointing aft [1].
+    /// n̂, the net's normal, horizontal, pointing aft \[1\].
     pub n_hat: Vec3,
-    /// p0 = p_t + d · R_γ* n̂, the glideslope's top [m].
+    /// p0 = p_t + d · R_γ* n̂, the glideslope's top \[m\].
     pub p0: Vec3,
-    /// T = −R_γ* n̂, the unit vector down the glideslope toward the net [1].
+    /// T = −R_γ* n̂, the unit vector down the glideslope toward the net \[1\].
     pub tangent: Vec3,
 }
 
-/// The glideslope from the net's centre `p_t`, the ship's heading `psi` [rad],
-/// the glideslope angle `gamma` [rad] and its length `d` [m]:
+/// The glideslope from the net's centre `p_t`, the ship's heading `psi` \[rad\],
+/// the glideslope angle `gamma` \[rad\] and its length `d` \[m\]:
 ///
 /// ```text
 /// n̂ = −(cos ψ, sin ψ, 0)                         (aft, horizontal)
@@ -109,14 +109,14 @@ pub struct SerretFrenet {
 /// Errors of a point relative to a line, resolved in {F} (PAPER-NOTES section IV).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrenetErrors {
-    /// p_e = (0, Nᵀ(p_line − p), Bᵀ(p_line − p)) [m]: the line as seen from the
-    /// point, so p_e[1] > 0 when the point is right of the line, p_e[2] > 0 when
+    /// p_e = (0, Nᵀ(p_line − p), Bᵀ(p_line − p)) \[m\]: the line as seen from the
+    /// point, so p_e\[1\] > 0 when the point is right of the line, p_e\[2\] > 0 when
     /// it is below it.
     pub p_e: Vec3,
     /// v_e = (v_along − Tᵀ v, −Nᵀ v, −Bᵀ v) [m/s], v the velocity relative to the
     /// line (the line moves with the net: relative velocity is what changes p_e).
     pub v_e: Vec3,
-    /// Tᵀ(p − p_line) [m]: how far along the line the point's projection lies,
+    /// Tᵀ(p − p_line) \[m\]: how far along the line the point's projection lies,
     /// from `p_line` (negative before it).
     pub along: f64,
 }

@@ -14,13 +14,14 @@
 //! functions), [`estimation`] (the constant-velocity trackers that filter and
 //! propagate the measurements), [`turn_tracker`] (the UAV's tracker, which knows
 //! the turn rate it commanded), [`control`] (the lateral and vertical laws and the
-//! cut rule), [`reference`] (the message a planner sends for segment 1).
+//! cut rule), [`mod@reference`] (the message a planner sends for segment 1).
 //!
 //! Use: the workspace calls [`register`] once with its registry; [`registry`] is a
 //! registry with only these kinds, for tests and doc examples. Every kind's
 //! defaults are its parameter file under `models/guidance/`, each number with its
 //! source.
 
+#![forbid(unsafe_code)]
 pub mod control;
 pub mod estimation;
 pub mod geometry;

@@ -282,7 +282,7 @@ fn closest_on_segment(a: Vec3, b: Vec3) -> (f64, f64) {
     (norm([a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]]), s)
 }
 
-/// Whether a crossing at (`lateral`, `vertical`) [m] of a net `width` × `height`
+/// Whether a crossing at (`lateral`, `vertical`) \[m\] of a net `width` × `height`
 /// captures a UAV of span `span`: |lateral| ≤ (W − b)/2 and |vertical| ≤ H/2.
 pub fn captures(width: f64, height: f64, span: f64, lateral: f64, vertical: f64) -> bool {
     lateral.abs() <= 0.5 * (width - span) && vertical.abs() <= 0.5 * height

@@ -41,7 +41,7 @@ use std::collections::VecDeque;
 pub struct TurnRateModel {
     /// The modelled turn rate now, rad/s.
     pub rate: f64,
-    /// (start time [s], turn rate over the interval from it to the next start
+    /// (start time \[s\], turn rate over the interval from it to the next start
     /// [rad/s]), oldest first; before the first, 0.
     pub history: VecDeque<(f64, f64)>,
 }
@@ -88,7 +88,7 @@ impl Default for TurnRateModel {
 type M6 = [[f64; 6]; 6];
 
 /// The horizontal tracker: state (x, y, v_x, v_y, W_x, W_y) at the instant of
-/// validity of the latest fix (position [m], ground velocity and wind [m/s]),
+/// validity of the latest fix (position \[m\], ground velocity and wind \[m/s\]),
 /// and its covariance.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct TurnTracker {

@@ -17,6 +17,7 @@
 //! (`Builder::rng`), kept in its saved state: one stream per error part, so that
 //! switching one part off (σ = 0) leaves the others' sequences unchanged.
 
+#![forbid(unsafe_code)]
 pub mod barometer;
 pub mod dgps_receiver;
 pub mod gauss_markov;

@@ -15,6 +15,7 @@
 //! states `models/environment/sea_state_*.ron` replace its `sea` field when given
 //! as a component's `params_file`.
 
+#![forbid(unsafe_code)]
 pub mod complex;
 pub mod frame;
 pub mod net;

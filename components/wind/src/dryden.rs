@@ -54,7 +54,7 @@ pub const KNOT_M_S: f64 = 1852.0 / 3600.0;
 /// The top of the low-altitude model, 1000 ft, in metres.
 pub const LOW_ALTITUDE_TOP_M: f64 = 1000.0 * FOOT_M;
 
-/// Turbulence intensities [m/s] and scale lengths [m] at one height.
+/// Turbulence intensities \[m/s\] and scale lengths \[m\] at one height.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrydenScales {
     pub sigma_u: f64,

@@ -12,6 +12,7 @@
 //! turbulence, wind from the starboard beam); `models/environment/wind_calm.ron`
 //! is a calm (no wind) parameter layer for the paper's calm-sea case.
 
+#![forbid(unsafe_code)]
 pub mod dryden;
 pub mod mean_wind;
 pub mod wind;

@@ -225,7 +225,7 @@ mod tests {
         let idx = scan(&[a.clone(), b.clone()], |_| seen += 1).unwrap();
         assert_eq!(seen, 4, "run 0 is in both, once");
         assert_eq!(idx.runs().collect::<Vec<_>>(), [0, 1, 2, 3]);
-        assert_eq!(idx.torn, [a.clone()]);
+        assert_eq!(idx.torn, std::slice::from_ref(&a));
         let mut order = Vec::new();
         idx.for_each_in_order(|r| {
             order.push(r.results["a.x"].as_f64().unwrap());

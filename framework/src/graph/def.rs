@@ -16,7 +16,7 @@
 //! A subgraph is another `GraphDef` or a file ([`GraphDef::add_graph`],
 //! [`GraphDef::add_graph_file`]); exposed inputs ([`GraphDef::expose_input`]) are
 //! what a parent connects, or what a driver sets when the graph is the top of a
-//! model ([`crate::driver`]).
+//! model ([`crate::exec`]).
 
 use super::file::{RecordSpec, StopSpec};
 use super::params::Origin;

@@ -1,6 +1,6 @@
 //! Graphs: define, read, flatten, check and schedule.
 //!
-//! [`def`] is a graph as data, built in code or read from a file; [`file`] is the RON
+//! [`def`] is a graph as data, built in code or read from a file; [`mod@file`] is the RON
 //! schema of a graph file; [`loader`] is where files come from; [`flatten`] turns a
 //! graph and its subgraphs into leaf components and connections; [`params`]
 //! assembles each leaf's parameter text; [`build`] instantiates the leaves, checks

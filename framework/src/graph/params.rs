@@ -17,7 +17,7 @@ use std::fmt;
 /// Where a piece of parameter text came from.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Origin {
-    /// Byte `offset` in source file number `file` (see [`crate::graph::Sources`]).
+    /// Byte `offset` in source file number `file` (see [`crate::graph::flatten::Sources`]).
     File { file: usize, offset: usize },
     /// Byte `offset` in a command-line argument such as `--set uav1.mass_kg=11`.
     Arg { arg: String, offset: usize },
