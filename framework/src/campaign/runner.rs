@@ -130,8 +130,8 @@ impl Prepared {
     }
 
     /// Builds the model of run `index` from memory: the drawn values as overrides, the
-    /// run's seed.
-    fn model(&self, c: &Campaign, registry: &Registry, index: usize) -> Result<(u64, Vec<String>, Model), Error> {
+    /// run's seed. Returns the seed, the drawn values and the model.
+    pub fn model(&self, c: &Campaign, registry: &Registry, index: usize) -> Result<(u64, Vec<String>, Model), Error> {
         let seed = run_seed(c.seed, index);
         let varied: Vec<String> = c.vary.iter().map(|v| draw(c.seed, index, v)).collect();
         let sets: Vec<SetArg> = c
