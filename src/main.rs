@@ -242,6 +242,18 @@ fn print_campaign(dir: &Path, s: &shipland_framework::campaign::output::Campaign
     println!("  {}", dir.join("campaign.json").display());
 }
 
+/// `  record: DIR/record (N samples × M signals, sha256 …)`.
+fn print_record_line(r: &shipland_framework::run::RunResult) {
+    let s = &r.summary;
+    println!(
+        "  record: {} ({} samples × {} signals, sha256 {})",
+        r.dir.join("record").display(),
+        s.record.samples,
+        s.record.signals,
+        &s.record.sha256[..16]
+    );
+}
+
 fn record_path(p: &Path) -> PathBuf {
     if p.is_dir() { p.join("record") } else { p.to_path_buf() }
 }
@@ -266,13 +278,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 s.wall_time_s,
                 s.stop.time_s / s.wall_time_s.max(1e-9)
             );
-            println!(
-                "  record: {} ({} samples × {} signals, sha256 {})",
-                r.dir.join("record").display(),
-                s.record.samples,
-                s.record.signals,
-                &s.record.sha256[..16]
-            );
+            print_record_line(&r);
             for (path, res) in &s.results {
                 for (k, v) in res {
                     println!("  {path}.{k} = {v}");
@@ -341,13 +347,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 shipland_framework::time::Time(s.stop.time_ns),
                 s.stop.reason
             );
-            println!(
-                "  record: {} ({} samples × {} signals, sha256 {})",
-                r.dir.join("record").display(),
-                s.record.samples,
-                s.record.signals,
-                &s.record.sha256[..16]
-            );
+            print_record_line(r);
             println!(
                 "  compare: shipland compare --signals '{}/*' {} {}",
                 replayed.prefix,

@@ -241,18 +241,8 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
     }
     let scope = flatten_def(&mut ctx, def, prefix, &cli, &mut stack, None)?;
 
-    for t in &cli {
-        if !ctx.used[t.id] {
-            let names: Vec<&str> = ctx.leaves.iter().map(|l| l.path.as_str()).collect();
-            return Err(Error::UnknownName {
-                loc: Some(t.loc.clone()),
-                message: format!(
-                    "`--set` names no component `{}`{}",
-                    t.pattern,
-                    did_you_mean(&closest(&t.pattern, names))
-                ),
-            });
-        }
+    if let Some(t) = cli.iter().find(|t| !ctx.used[t.id]) {
+        return Err(names_no_component(t, &ctx.leaves));
     }
     let mut stop_when = Vec::new();
     if let Some(stop) = &def.stop {
@@ -340,18 +330,23 @@ impl Flat {
                 })?;
             }
             if !used {
-                let names: Vec<&str> = self.leaves.iter().map(|l| l.path.as_str()).collect();
-                return Err(Error::UnknownName {
-                    loc: Some(t.loc.clone()),
-                    message: format!(
-                        "`--set` names no component `{}`{}",
-                        t.pattern,
-                        did_you_mean(&closest(&t.pattern, names))
-                    ),
-                });
+                return Err(names_no_component(&t, &self.leaves));
             }
         }
         Ok(())
+    }
+}
+
+/// A `--set` that matched no leaf, with the closest paths.
+fn names_no_component(t: &Targeted, leaves: &[Leaf]) -> Error {
+    let names: Vec<&str> = leaves.iter().map(|l| l.path.as_str()).collect();
+    Error::UnknownName {
+        loc: Some(t.loc.clone()),
+        message: format!(
+            "`--set` names no component `{}`{}",
+            t.pattern,
+            did_you_mean(&closest(&t.pattern, names))
+        ),
     }
 }
 
