@@ -414,3 +414,26 @@ fn a_checkpoint_is_refused_by_the_same_graph_with_other_parameters() {
         },
     ));
 }
+
+/// A checkpoint of the sea-state-3 autoland taken mid-approach, restored into a new
+/// model, ends the run exactly as the original: the same record samples from there,
+/// the same final state and the same reported results (the reports so far are part
+/// of the saved state).
+#[test]
+fn a_checkpoint_mid_approach_gives_the_same_results() {
+    let graph = Path::new("models/autoland_sea_state_3.ron");
+    let mut first = Simulation::new(model(graph, &LoadOptions::default()));
+    for _ in 0..3000 {
+        assert_eq!(first.update(&mut shipland_framework::exec::NoObserver).unwrap(), None);
+    }
+    let saved = first.save_state().unwrap();
+    let end_first = first.run(&mut shipland_framework::exec::NoObserver);
+    let mut restored = Simulation::new(model(graph, &LoadOptions::default()));
+    restored.load_state(&saved).unwrap();
+    let end_restored = restored.run(&mut shipland_framework::exec::NoObserver);
+    assert_eq!(end_first.stop_time, end_restored.stop_time);
+    assert_eq!(end_first.reason, end_restored.reason);
+    assert_eq!(first.reports(), restored.reports());
+    assert!(first.reports()["net"].contains_key("impact.error_m"));
+    assert_eq!(first.state_hash().unwrap(), restored.state_hash().unwrap());
+}
