@@ -1050,24 +1050,13 @@ fn infer_units(
 }
 
 /// The output pass order: Kahn's algorithm over feedthrough edges, smallest path first.
+/// Blocks left over are in or behind an algebraic loop: the strongly connected sets
+/// among them (Kosaraju's algorithm, iterative, so that a graph of 10⁵ blocks does not
+/// exhaust the stack) name one, port by port.
 fn schedule(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire]) -> Result<Vec<usize>, Error> {
-    let mut g: DiGraph<usize, ()> = DiGraph::new();
-    let nodes: Vec<NodeIndex> = (0..blocks.len()).map(|i| g.add_node(i)).collect();
     let mut edges = BTreeSet::new();
     for w in wires.iter().filter(|w| w.feedthrough) {
         edges.insert((signals[w.signal].block, w.to_block));
-    }
-    for &(a, b) in &edges {
-        g.add_edge(nodes[a], nodes[b], ());
-    }
-    for scc in petgraph::algo::tarjan_scc(&g) {
-        let members: BTreeSet<usize> = scc.iter().map(|n| g[*n]).collect();
-        let is_loop = members.len() > 1 || members.iter().any(|&m| edges.contains(&(m, m)));
-        if is_loop {
-            return Err(Error::AlgebraicLoop {
-                cycle: describe_cycle(blocks, signals, wires, &members),
-            });
-        }
     }
     let mut indeg = vec![0usize; blocks.len()];
     for &(_, b) in &edges {
@@ -1085,42 +1074,66 @@ fn schedule(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire]) -> Result<
             }
         }
     }
-    Ok(order)
+    if order.len() == blocks.len() {
+        return Ok(order);
+    }
+    let mut g: DiGraph<usize, ()> = DiGraph::new();
+    let nodes: Vec<NodeIndex> = (0..blocks.len()).map(|i| g.add_node(i)).collect();
+    for &(a, b) in &edges {
+        g.add_edge(nodes[a], nodes[b], ());
+    }
+    let mut loops: Vec<BTreeSet<usize>> = petgraph::algo::kosaraju_scc(&g)
+        .into_iter()
+        .map(|scc| scc.iter().map(|n| g[*n]).collect::<BTreeSet<usize>>())
+        .filter(|m| m.len() > 1 || m.iter().any(|&x| edges.contains(&(x, x))))
+        .collect();
+    // The loop whose first block comes first by path, so that the message is stable.
+    loops.sort();
+    let members = loops.into_iter().next().unwrap_or_default();
+    Err(Error::AlgebraicLoop {
+        cycle: describe_cycle(blocks, signals, wires, &members),
+    })
 }
 
 /// One cycle inside a strongly connected set, port by port:
-/// `a.y -> b.u, b.y -> a.u`.
+/// `a.y -> b.u, b.y -> a.u`. Breadth-first from the set's first block back to it, so
+/// the cycle named is a shortest one through that block.
 fn describe_cycle(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire], members: &BTreeSet<usize>) -> String {
     // Edges inside the set, with the wire that makes them, in a fixed order.
     let inside: Vec<&Wire> = wires
         .iter()
         .filter(|w| w.feedthrough && members.contains(&signals[w.signal].block) && members.contains(&w.to_block))
         .collect();
-    let start = *members.iter().next().unwrap_or(&0);
-    // Depth-first search for a path back to `start`.
-    let mut path: Vec<&Wire> = Vec::new();
-    let mut visited = BTreeSet::new();
-    fn dfs<'w>(
-        at: usize,
-        start: usize,
-        inside: &[&'w Wire],
-        signals: &[SignalInfo],
-        visited: &mut BTreeSet<usize>,
-        path: &mut Vec<&'w Wire>,
-    ) -> bool {
+    let Some(&start) = members.iter().next() else {
+        return String::new();
+    };
+    let mut from: BTreeMap<usize, &Wire> = BTreeMap::new();
+    let mut queue = std::collections::VecDeque::from([start]);
+    let mut closing = None;
+    'search: while let Some(at) = queue.pop_front() {
         for w in inside.iter().filter(|w| signals[w.signal].block == at) {
-            path.push(w);
             if w.to_block == start {
-                return true;
+                closing = Some(*w);
+                break 'search;
             }
-            if visited.insert(w.to_block) && dfs(w.to_block, start, inside, signals, visited, path) {
-                return true;
+            if let std::collections::btree_map::Entry::Vacant(e) = from.entry(w.to_block) {
+                e.insert(w);
+                queue.push_back(w.to_block);
             }
-            path.pop();
         }
-        false
     }
-    dfs(start, start, &inside, signals, &mut visited, &mut path);
+    let Some(last) = closing else {
+        return String::new();
+    };
+    // Walk back from the wire that closes the cycle to the start.
+    let mut path = vec![last];
+    let mut at = signals[last.signal].block;
+    while at != start {
+        let Some(w) = from.get(&at) else { break };
+        path.push(w);
+        at = signals[w.signal].block;
+    }
+    path.reverse();
     path.iter()
         .map(|w| {
             format!(

@@ -31,16 +31,14 @@ pub fn listing(model: &Model) -> String {
     let _ = writeln!(s, "output pass, in order (the update pass follows in path order):");
     let w = model.blocks.iter().map(|b| b.path.len()).max().unwrap_or(0);
     let kw = model.blocks.iter().map(|b| b.kind.len()).max().unwrap_or(0);
+    // Each block's feedthrough producers, gathered in one pass over the wires.
+    let mut producers: Vec<std::collections::BTreeSet<&str>> = vec![Default::default(); model.blocks.len()];
+    for x in model.wires.iter().filter(|x| x.feedthrough) {
+        producers[x.to_block].insert(model.blocks[model.signals[x.signal].block].path.as_str());
+    }
     for (place, &bi) in model.order.iter().enumerate() {
         let b = &model.blocks[bi];
-        let after: Vec<&str> = model
-            .wires
-            .iter()
-            .filter(|x| x.to_block == bi && x.feedthrough)
-            .map(|x| model.blocks[model.signals[x.signal].block].path.as_str())
-            .collect::<std::collections::BTreeSet<_>>()
-            .into_iter()
-            .collect();
+        let after: Vec<&str> = producers[bi].iter().copied().collect();
         let dep = if after.is_empty() {
             String::new()
         } else {

@@ -6,8 +6,10 @@
 //! or connection string. Parameter text keeps its byte offset in its file, so an
 //! error inside a parameter value points at the value itself.
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 /// One graph or parameter file, as read.
 #[derive(Clone, Debug)]
@@ -16,6 +18,9 @@ pub struct SourceFile {
     pub path: PathBuf,
     pub text: String,
     line_starts: Vec<usize>,
+    /// Where each `"…"` starts, by its contents: built once, so that locating the
+    /// names of a graph of 10⁵ components stays n log n.
+    quoted: OnceLock<BTreeMap<String, Vec<usize>>>,
 }
 
 /// A place in a source file, or on the command line.
@@ -55,6 +60,7 @@ impl SourceFile {
             path: path.to_path_buf(),
             text,
             line_starts,
+            quoted: OnceLock::new(),
         }
     }
 
@@ -96,10 +102,19 @@ impl SourceFile {
 
     /// The location of the `nth` (0-based) occurrence of `"needle"` (quoted), or of the file.
     pub fn find_quoted(&self, needle: &str, nth: usize) -> Loc {
-        let quoted = format!("\"{needle}\"");
-        match self.text.match_indices(&quoted).nth(nth) {
-            Some((i, _)) => self.loc(i),
-            None => Loc::whole(self.display_path()),
+        let index = self.quoted.get_or_init(|| {
+            // Every `"` with the text up to the next `"`: each substring `"x"` where x
+            // holds no quote starts at one of them.
+            let quotes: Vec<usize> = self.text.match_indices('"').map(|(i, _)| i).collect();
+            let mut m: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+            for w in quotes.windows(2) {
+                m.entry(self.text[w[0] + 1..w[1]].to_string()).or_default().push(w[0]);
+            }
+            m
+        });
+        match index.get(needle).and_then(|v| v.get(nth)) {
+            Some(&i) if !needle.contains('"') => self.loc(i),
+            _ => Loc::whole(self.display_path()),
         }
     }
 }
