@@ -97,3 +97,38 @@ fn a_set_of_rate_hz_changes_the_rate_and_a_bad_one_is_refused() {
         "command line `--set wave.rate_hz=fast`: component wave: rate_hz `fast` is not a number of hertz"
     );
 }
+
+/// 100 subgraph files, each including the next: refused at the depth limit, with the
+/// place, instead of running out of stack.
+#[test]
+fn subgraphs_nested_too_deep_are_refused() {
+    let d = common::scratch("nested_too_deep");
+    for i in 0..100 {
+        let body = if i == 99 {
+            r#"Graph(components: [(name: "c", kind: "constant")])"#.to_string()
+        } else {
+            format!(r#"Graph(components: [(name: "s", graph: "g{}.ron")])"#, i + 1)
+        };
+        std::fs::write(d.join(format!("g{i}.ron")), body).unwrap();
+    }
+    let e = load(
+        &d.join("g0.ron"),
+        &common::registry(),
+        &LoadOptions {
+            base_rate_hz: Some(10.0),
+            stop: shipland_framework::graph::build::StopChoice::None,
+            ..LoadOptions::default()
+        },
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    let path = (0..65).map(|_| "s").collect::<Vec<_>>().join("/");
+    assert_eq!(
+        e,
+        format!(
+            "{}:1:27: subgraph `{path}`: subgraphs nest more than 64 deep here; is a file including a chain of others by mistake?",
+            d.join("g64.ron").display()
+        )
+    );
+}

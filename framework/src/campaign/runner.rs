@@ -306,8 +306,11 @@ pub fn run(
         super::rows::drop_torn_line(&rows_path)?;
     }
     let done: BTreeSet<usize> = index.runs().collect();
-    let todo: Vec<usize> = range.clone().filter(|i| !done.contains(i)).collect();
+    drop(index);
+    // The runs to make are the range less those done, taken in order as workers come
+    // free: nothing is allocated per run to make.
     let total = range.len();
+    let to_make = total - done.len();
     progress(done.len(), total);
 
     let mut file = std::fs::OpenOptions::new()
@@ -315,19 +318,24 @@ pub fn run(
         .append(true)
         .open(&rows_path)
         .map_err(io(&rows_path))?;
-    let next = AtomicUsize::new(0);
+    let next = AtomicUsize::new(range.start);
     let (tx, rx) = mpsc::channel::<Row>();
-    let threads = opts.threads.max(1).min(todo.len().max(1));
+    let threads = opts.threads.max(1).min(to_make.max(1));
     let mut first_error = None;
     let mut finished = done.len();
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, todo, prepared) = (&next, &todo, &prepared);
+            let (next, done, prepared, end) = (&next, &done, &prepared, range.end);
             s.spawn(move || {
                 loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&i) = todo.get(k) else { break };
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= end {
+                        break;
+                    }
+                    if done.contains(&i) {
+                        continue;
+                    }
                     if tx.send(run_one(c, registry, prepared, i)).is_err() {
                         break;
                     }
@@ -339,7 +347,7 @@ pub fn run(
             let line = serde_json::to_string(&row).unwrap_or_default() + "\n";
             if let Err(e) = file.write_all(line.as_bytes()).and_then(|_| file.flush()) {
                 first_error.get_or_insert(io(&rows_path)(e));
-                next.store(todo.len(), Ordering::Relaxed);
+                next.store(range.end, Ordering::Relaxed);
             }
             finished += 1;
             progress(finished, total);
@@ -350,7 +358,7 @@ pub fn run(
     }
     Ok(Ran {
         resumed: done.len(),
-        ran: todo.len(),
+        ran: to_make,
         meta,
     })
 }

@@ -32,6 +32,9 @@ use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
+/// The most runs a campaign may have: its folder's index takes 16 bytes per run.
+pub const MAX_RUNS: usize = 100_000_000;
+
 /// A distribution of one parameter.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 pub enum Dist {
@@ -170,6 +173,14 @@ pub fn read(path: &Path, runs: Option<usize>, seed: Option<u64>) -> Result<Campa
     })?;
     if runs == 0 {
         return Err(Error::invalid(None, "a campaign needs at least one run"));
+    }
+    if runs > MAX_RUNS {
+        return Err(Error::invalid(
+            None,
+            format!(
+                "{runs} runs: a campaign holds at most {MAX_RUNS} (10⁸); run several campaigns with their own seeds and pool their rows"
+            ),
+        ));
     }
     for v in &spec.vary {
         check_dist(path, v)?;

@@ -24,6 +24,16 @@ use crate::registry::{closest, did_you_mean};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// How deep subgraphs may nest: deeper is a chain of files including each other by
+/// mistake more likely than a model (and would exhaust the stack).
+pub const MAX_DEPTH: usize = 64;
+
+/// The most copies one entry's `count` may make.
+pub const MAX_COUNT: usize = 100_000;
+
+/// The most leaf components a graph may flatten into.
+pub const MAX_LEAVES: usize = 1_000_000;
+
 /// All files read for one graph, by index.
 #[derive(Debug, Default, Clone)]
 pub struct Sources {
@@ -239,7 +249,7 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
     if let Some(f) = ctx.sources.files.last() {
         stack.push((opts.loader.identity(&f.path), f.display_path()));
     }
-    let scope = flatten_def(&mut ctx, def, prefix, &cli, &mut stack, None)?;
+    let scope = flatten_def(&mut ctx, def, prefix, &cli, &mut stack, None, 0)?;
 
     if let Some(t) = cli.iter().find(|t| !ctx.used[t.id]) {
         return Err(names_no_component(t, &ctx.leaves));
@@ -416,6 +426,7 @@ fn path_matches(pattern: &str, path: &str) -> bool {
     }
 }
 
+#[expect(clippy::too_many_arguments, reason = "the recursion's state")]
 fn flatten_def(
     ctx: &mut Ctx,
     def: &GraphDef,
@@ -423,6 +434,7 @@ fn flatten_def(
     inherited: &[Targeted],
     stack: &mut Vec<(PathBuf, String)>,
     index: Option<usize>,
+    depth: usize,
 ) -> Result<Scope, Error> {
     let mut scope = Scope {
         items: BTreeMap::new(),
@@ -451,8 +463,26 @@ fn flatten_def(
                     format!("component `{}`: `count` must be at least 1", entry.name),
                 ));
             }
+            Some(n) if n > MAX_COUNT => {
+                return Err(Error::invalid(
+                    Some(loc),
+                    format!(
+                        "component `{}`: `count` is {n}; at most {MAX_COUNT} copies of one entry",
+                        entry.name
+                    ),
+                ));
+            }
             Some(n) => (1..=n).map(|i| (format!("{}{i}", entry.name), Some(i - 1))).collect(),
         };
+        if ctx.leaves.len().saturating_add(copies.len()) > MAX_LEAVES {
+            return Err(Error::invalid(
+                Some(loc),
+                format!(
+                    "component `{}`: the graph grows past {MAX_LEAVES} components here; split the study into several graphs",
+                    entry.name
+                ),
+            ));
+        }
         if !entry.per_copy.is_empty() && entry.per_copy.len() != copies.len() {
             return Err(Error::invalid(
                 Some(loc),
@@ -523,7 +553,15 @@ fn flatten_def(
                     if let Some(id) = identity {
                         stack.push(id);
                     }
-                    let sub = flatten_def(ctx, &sub_def, &path, &mine, stack, *copy_index)?;
+                    if depth + 1 > MAX_DEPTH {
+                        return Err(Error::invalid(
+                            Some(loc),
+                            format!(
+                                "subgraph `{path}`: subgraphs nest more than {MAX_DEPTH} deep here; is a file including a chain of others by mistake?"
+                            ),
+                        ));
+                    }
+                    let sub = flatten_def(ctx, &sub_def, &path, &mine, stack, *copy_index, depth + 1)?;
                     if pushed {
                         stack.pop();
                     }
