@@ -313,9 +313,6 @@ pub fn budget(
     crate::plot::figure::render(&fig, &out).map_err(|m| Error::invalid(None, m))?;
     let v = json!({"metric": metric, "runs": c.runs, "mean_square_all_on": base, "sources": lines});
     let p = out.join("budget.json");
-    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap_or_default() + "\n").map_err(|e| Error::Io {
-        file: p.display().to_string(),
-        source: e,
-    })?;
+    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap_or_default() + "\n").map_err(Error::io("write", &p))?;
     Ok((out, v))
 }

@@ -365,10 +365,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             let mut buf: Vec<u8> = Vec::new();
             export_csv(&r, signals.as_deref(), &mut buf).map_err(|e| Error::Record(e.to_string()))?;
             match out {
-                Some(p) => std::fs::write(&p, &buf).map_err(|e| Error::Io {
-                    file: p.display().to_string(),
-                    source: e,
-                })?,
+                Some(p) => std::fs::write(&p, &buf).map_err(Error::io("write", &p))?,
                 None => {
                     use std::io::Write;
                     let _ = std::io::stdout().write_all(&buf);

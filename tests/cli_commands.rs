@@ -203,10 +203,12 @@ fn compare_says_identical_or_names_the_first_divergence() {
     assert_eq!(differ.status.code(), Some(1), "{}", common::text(&differ.stderr));
     let x = RngStream::new(42, "jitter", "noise").gaussian(0.0, 0.1);
     let y = RngStream::new(43, "jitter", "noise").gaussian(0.0, 0.1);
-    let ulps = ulp_distance(x, y).unwrap();
+    assert!(ulp_distance(x, y).unwrap() > 1 << 20, "two seeds' draws are far apart");
+    let d = y - x;
+    let rel = d.abs() / x.abs().max(y.abs());
     assert_eq!(
         common::text(&differ.stdout),
-        format!("differ at t = 0 s: signal jitter.y: {x:?} vs {y:?} ({ulps} ulps)\n")
+        format!("differ at t = 0 s: signal jitter.y: {x:?} vs {y:?} (b − a = {d}, relative {rel})\n")
     );
 }
 

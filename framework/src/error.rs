@@ -14,8 +14,14 @@ fn at(loc: &Option<Loc>) -> String {
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("{file}: cannot read: {source}")]
-    Io { file: String, source: std::io::Error },
+    /// A file operation failed: which (`read`, `write`, `create`, …), on what, and
+    /// the system's reason (`No space left on device`).
+    #[error("{file}: cannot {op}: {source}")]
+    Io {
+        op: &'static str,
+        file: String,
+        source: std::io::Error,
+    },
 
     #[error("{loc}: {message}")]
     Syntax { loc: Loc, message: String },
@@ -131,6 +137,15 @@ pub enum Error {
 }
 
 impl Error {
+    /// The error of operation `op` on `path`, for `map_err`.
+    pub fn io<'a>(op: &'static str, path: &'a std::path::Path) -> impl Fn(std::io::Error) -> Error + 'a {
+        move |source| Error::Io {
+            op,
+            file: path.display().to_string(),
+            source,
+        }
+    }
+
     pub fn invalid(loc: Option<Loc>, message: impl Into<String>) -> Error {
         Error::Invalid {
             loc,

@@ -208,10 +208,7 @@ pub fn run_driven(
 type Body<'a> = dyn FnMut(&mut Simulation, &mut Recorder) -> Outcome + 'a;
 
 fn record_run(sim: &mut Simulation, graph_file: &Path, dir: &Path, body: &mut Body) -> Result<RunResult, Error> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::Io {
-        file: dir.display().to_string(),
-        source: e,
-    })?;
+    std::fs::create_dir_all(dir).map_err(Error::io("create the folder", dir))?;
     let record_path = dir.join("record");
     let mut recorder = Recorder::create(&record_path, sim.model())?;
     let model = sim.model();
@@ -253,10 +250,7 @@ fn record_run(sim: &mut Simulation, graph_file: &Path, dir: &Path, body: &mut Bo
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::invalid(None, format!("summary.json: {e}")))?;
     let summary_path = dir.join("summary.json");
-    std::fs::write(&summary_path, json + "\n").map_err(|e| Error::Io {
-        file: summary_path.display().to_string(),
-        source: e,
-    })?;
+    std::fs::write(&summary_path, json + "\n").map_err(Error::io("write", &summary_path))?;
     Ok(RunResult {
         summary,
         outcome,

@@ -98,6 +98,8 @@ pub enum RateError {
     NotWholeNanos { hz: f64 },
     /// Faster than the base rate.
     FasterThanBase { hz: f64, base_hz: f64 },
+    /// A period longer than [`MAX_PERIOD_NS`].
+    TooSlow { hz: f64 },
     /// The period is not a whole multiple of the base step; the nearest that are.
     NotMultiple {
         hz: f64,
@@ -114,6 +116,12 @@ impl fmt::Display for RateError {
             RateError::NotWholeNanos { hz } => {
                 write!(f, "rate {hz} Hz has a period that is not a whole number of nanoseconds")
             }
+            RateError::TooSlow { hz } => write!(
+                f,
+                "rate {} is too slow: its period is longer than the {} days a period may be (2⁵³ ns)",
+                fmt_hz(*hz),
+                MAX_PERIOD_NS / 86_400 / NANOS_PER_SEC
+            ),
             RateError::FasterThanBase { hz, base_hz } => write!(
                 f,
                 "rate {hz} Hz is faster than the base rate {base_hz} Hz; raise base_rate_hz to a multiple of {hz} Hz"
@@ -140,10 +148,21 @@ impl fmt::Display for RateError {
 
 /// Hertz printed with as many digits as it needs (up to 6 decimals).
 pub fn fmt_hz(hz: f64) -> String {
+    if hz != 0.0 && hz.abs() < 1e-3 {
+        // Slow rates keep their significant digits: 1e-9 Hz, not "0 Hz".
+        let s = format!("{hz:.6e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e} Hz");
+    }
     let s = format!("{hz:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     format!("{s} Hz")
 }
+
+/// The longest period a rate may have: 2⁵³ ns (104 days), so that every period is
+/// an exact `f64` too.
+pub const MAX_PERIOD_NS: u64 = 1 << 53;
 
 /// The period, in whole nanoseconds, of a rate in hertz.
 pub fn period_ns_of_hz(hz: f64) -> Result<u64, RateError> {
@@ -151,6 +170,9 @@ pub fn period_ns_of_hz(hz: f64) -> Result<u64, RateError> {
         return Err(RateError::NotPositive { hz });
     }
     let exact = NANOS_PER_SEC as f64 / hz;
+    if exact > MAX_PERIOD_NS as f64 {
+        return Err(RateError::TooSlow { hz });
+    }
     let ns = exact.round();
     if ns < 1.0 || ns > (1u64 << 53) as f64 {
         return Err(RateError::NotWholeNanos { hz });
@@ -173,6 +195,9 @@ pub fn fit_rate(hz: f64, base_ns: u64) -> Result<Rate, RateError> {
     let ideal_ns = NANOS_PER_SEC as f64 / hz;
     if ideal_ns < base_ns as f64 * (1.0 - 1e-12) {
         return Err(RateError::FasterThanBase { hz, base_hz });
+    }
+    if ideal_ns > MAX_PERIOD_NS as f64 {
+        return Err(RateError::TooSlow { hz });
     }
     let not_multiple = || {
         let k_lo = (ideal_ns / base_ns as f64).floor().max(1.0) as u64;
@@ -233,6 +258,18 @@ mod tests {
             e.to_string(),
             "rate 300 Hz is faster than the base rate 200 Hz; raise base_rate_hz to a multiple of 300 Hz"
         );
+    }
+
+    #[test]
+    fn slow_rates_are_refused_as_too_slow_and_printed_with_their_digits() {
+        let base = period_ns_of_hz(100.0).unwrap();
+        assert_eq!(
+            fit_rate(1e-9, base).unwrap_err().to_string(),
+            "rate 1e-9 Hz is too slow: its period is longer than the 104 days a period may be (2⁵³ ns)"
+        );
+        assert_eq!(fmt_hz(2.5e-4), "2.5e-4 Hz");
+        assert_eq!(fmt_hz(0.5), "0.5 Hz");
+        assert!(fit_rate(1e-6, base).is_ok(), "a period of 11.6 days fits");
     }
 
     #[test]

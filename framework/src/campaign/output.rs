@@ -17,13 +17,6 @@ use std::collections::BTreeSet;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        file: path.display().to_string(),
-        source: e,
-    }
-}
-
 /// `campaign.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct CampaignSummary {
@@ -58,17 +51,18 @@ fn write_from_index(
 ) -> Result<CampaignSummary, Error> {
     let csv_path = dir.join("runs.csv");
     let tmp = dir.join(".runs.csv.partial");
-    let mut csv = BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
+    let mut csv = BufWriter::new(std::fs::File::create(&tmp).map_err(Error::io("create", &tmp))?);
     csv.write_all(csv_header(&meta.vary, &columns).as_bytes())
-        .map_err(io(&tmp))?;
+        .map_err(Error::io("write", &tmp))?;
     let mut acc = Accumulator::new(&dir.join(".stats-spill"), pools)?;
     index.for_each_in_order(|row| {
-        csv.write_all(csv_line(&row, &columns).as_bytes()).map_err(io(&tmp))?;
+        csv.write_all(csv_line(&row, &columns).as_bytes())
+            .map_err(Error::io("write", &tmp))?;
         acc.add(&row)
     })?;
-    csv.flush().map_err(io(&tmp))?;
+    csv.flush().map_err(Error::io("write", &tmp))?;
     drop(csv);
-    std::fs::rename(&tmp, &csv_path).map_err(io(&csv_path))?;
+    std::fs::rename(&tmp, &csv_path).map_err(Error::io("rename into place", &csv_path))?;
     let stats = acc.finish()?;
     let summary = CampaignSummary {
         graph: meta.graph.clone(),
@@ -83,7 +77,7 @@ fn write_from_index(
     let js = dir.join("campaign.json");
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::invalid(None, format!("campaign.json: {e}")))?;
-    std::fs::write(&js, text + "\n").map_err(io(&js))?;
+    std::fs::write(&js, text + "\n").map_err(Error::io("write", &js))?;
     Ok(summary)
 }
 
@@ -152,26 +146,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pools: &[PoolSpec]) -> Result<Campaig
             format!("run {extra} is not one of the campaign's {} runs", first.runs),
         ));
     }
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    std::fs::create_dir_all(out).map_err(Error::io("create the folder", out))?;
     let meta = Meta { shard: (0, 1), ..first };
     let meta_path = out.join("meta.json");
     std::fs::write(
         &meta_path,
         serde_json::to_string_pretty(&meta).unwrap_or_default() + "\n",
     )
-    .map_err(io(&meta_path))?;
+    .map_err(Error::io("write", &meta_path))?;
     // The merged rows, in run order, written as they are read.
     let rows_path = out.join("rows.jsonl");
     let tmp = out.join(".rows.jsonl.partial");
-    let mut w = BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
+    let mut w = BufWriter::new(std::fs::File::create(&tmp).map_err(Error::io("create", &tmp))?);
     index.for_each_in_order(|row| {
         let line = serde_json::to_string(&row).map_err(|e| Error::invalid(None, format!("a row: {e}")))?;
         w.write_all(line.as_bytes())
             .and_then(|_| w.write_all(b"\n"))
-            .map_err(io(&tmp))
+            .map_err(Error::io("write", &tmp))
     })?;
-    w.flush().map_err(io(&tmp))?;
+    w.flush().map_err(Error::io("write", &tmp))?;
     drop(w);
-    std::fs::rename(&tmp, &rows_path).map_err(io(&rows_path))?;
+    std::fs::rename(&tmp, &rows_path).map_err(Error::io("rename into place", &rows_path))?;
     write_outputs(out, &[rows_path], &meta, pools)
 }

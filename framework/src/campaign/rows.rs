@@ -32,13 +32,6 @@ pub struct Row {
 /// Largest line a row may take (64 MiB): a longer one is damage, not a row.
 const MAX_LINE: u64 = 64 << 20;
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        file: path.display().to_string(),
-        source: e,
-    }
-}
-
 /// Where one row is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct Entry {
@@ -78,11 +71,19 @@ impl Index {
             let path = &self.files[e.file as usize];
             let reader = match &mut readers[e.file as usize] {
                 Some(r) => r,
-                slot => slot.insert(BufReader::new(std::fs::File::open(path).map_err(io(path))?)),
+                slot => slot.insert(BufReader::new(
+                    std::fs::File::open(path).map_err(Error::io("open", path))?,
+                )),
             };
-            reader.seek(SeekFrom::Start(e.offset)).map_err(io(path))?;
+            reader
+                .seek(SeekFrom::Start(e.offset))
+                .map_err(Error::io("read", path))?;
             line.clear();
-            reader.by_ref().take(MAX_LINE).read_line(&mut line).map_err(io(path))?;
+            reader
+                .by_ref()
+                .take(MAX_LINE)
+                .read_line(&mut line)
+                .map_err(Error::io("read", path))?;
             let row: Row = serde_json::from_str(line.trim_end()).map_err(|err| {
                 Error::invalid(
                     None,
@@ -111,7 +112,7 @@ pub fn scan(files: &[PathBuf], mut each: impl FnMut(&Row)) -> Result<Index, Erro
         let f = match std::fs::File::open(path) {
             Ok(f) => f,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-            Err(e) => return Err(io(path)(e)),
+            Err(e) => return Err(Error::io("open", path)(e)),
         };
         let mut reader = BufReader::new(f);
         let mut offset = 0u64;
@@ -119,7 +120,11 @@ pub fn scan(files: &[PathBuf], mut each: impl FnMut(&Row)) -> Result<Index, Erro
         let mut line = String::new();
         loop {
             line.clear();
-            let got = reader.by_ref().take(MAX_LINE).read_line(&mut line).map_err(io(path))?;
+            let got = reader
+                .by_ref()
+                .take(MAX_LINE)
+                .read_line(&mut line)
+                .map_err(Error::io("read", path))?;
             if got == 0 {
                 break;
             }
@@ -175,20 +180,24 @@ pub fn scan(files: &[PathBuf], mut each: impl FnMut(&Row)) -> Result<Index, Erro
 }
 
 fn read_one(path: &Path, offset: u64) -> Result<Row, Error> {
-    let mut r = BufReader::new(std::fs::File::open(path).map_err(io(path))?);
-    r.seek(SeekFrom::Start(offset)).map_err(io(path))?;
+    let mut r = BufReader::new(std::fs::File::open(path).map_err(Error::io("open", path))?);
+    r.seek(SeekFrom::Start(offset)).map_err(Error::io("read", path))?;
     let mut line = String::new();
-    r.take(MAX_LINE).read_line(&mut line).map_err(io(path))?;
+    r.take(MAX_LINE).read_line(&mut line).map_err(Error::io("read", path))?;
     serde_json::from_str(line.trim_end()).map_err(|e| Error::invalid(None, format!("{}: {e}", path.display())))
 }
 
 /// Rewrites `path` without its half-written last line, so that appends start on a
 /// line of their own.
 pub fn drop_torn_line(path: &Path) -> Result<(), Error> {
-    let bytes = std::fs::read(path).map_err(io(path))?;
+    let bytes = std::fs::read(path).map_err(Error::io("read", path))?;
     let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let f = std::fs::OpenOptions::new().write(true).open(path).map_err(io(path))?;
-    f.set_len(keep as u64).map_err(io(path))?;
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(Error::io("open for writing", path))?;
+    f.set_len(keep as u64)
+        .map_err(Error::io("cut its torn last line off", path))?;
     Ok(())
 }
 

@@ -107,10 +107,7 @@ impl Prepared {
         let base_opts = LoadOptions::with_sets(None, opts.extra_sets.clone());
         let base = load(&c.graph, registry, &base_opts)?;
         let memory = base.memory_loader(&FileLoader)?;
-        let text = std::fs::read(&c.graph).map_err(|e| Error::Io {
-            file: c.graph.display().to_string(),
-            source: e,
-        })?;
+        let text = std::fs::read(&c.graph).map_err(Error::io("read", &c.graph))?;
         let meta = Meta {
             graph: c.graph.display().to_string(),
             graph_sha256: crate::state::hex(&Sha256::digest(&text)),
@@ -152,13 +149,6 @@ impl Prepared {
     }
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        file: path.display().to_string(),
-        source: e,
-    }
-}
-
 pub fn read_meta(dir: &Path) -> Result<Option<Meta>, Error> {
     let path = dir.join("meta.json");
     match std::fs::read_to_string(&path) {
@@ -166,7 +156,7 @@ pub fn read_meta(dir: &Path) -> Result<Option<Meta>, Error> {
             .map(Some)
             .map_err(|e| Error::invalid(None, format!("{}: {e}", path.display()))),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(io(&path)(e)),
+        Err(e) => Err(Error::io("read", &path)(e)),
     }
 }
 
@@ -253,7 +243,7 @@ pub fn run(
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Ran, Error> {
-    std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
+    std::fs::create_dir_all(&opts.out).map_err(Error::io("create the folder", &opts.out))?;
     let prepared = Prepared::new(c, registry, opts)?;
     let meta = prepared.meta.clone();
     let meta_path = opts.out.join("meta.json");
@@ -277,7 +267,7 @@ pub fn run(
             &meta_path,
             serde_json::to_string_pretty(&meta).unwrap_or_default() + "\n",
         )
-        .map_err(io(&meta_path))?,
+        .map_err(Error::io("write", &meta_path))?,
     }
     let rows_path = opts.out.join("rows.jsonl");
     let range = shard_range(c.runs, opts.shard);
@@ -317,7 +307,7 @@ pub fn run(
         .create(true)
         .append(true)
         .open(&rows_path)
-        .map_err(io(&rows_path))?;
+        .map_err(Error::io("open for appending", &rows_path))?;
     let next = AtomicUsize::new(range.start);
     let (tx, rx) = mpsc::channel::<Row>();
     let threads = opts.threads.max(1).min(to_make.max(1));
@@ -346,7 +336,7 @@ pub fn run(
         for row in rx {
             let line = serde_json::to_string(&row).unwrap_or_default() + "\n";
             if let Err(e) = file.write_all(line.as_bytes()).and_then(|_| file.flush()) {
-                first_error.get_or_insert(io(&rows_path)(e));
+                first_error.get_or_insert(Error::io("append to", &rows_path)(e));
                 next.store(range.end, Ordering::Relaxed);
             }
             finished += 1;

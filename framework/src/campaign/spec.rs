@@ -108,14 +108,15 @@ pub struct Campaign {
     pub error_sources: Vec<ErrorSource>,
 }
 
-fn syntax(path: &Path, _text: &str, e: ron::error::SpannedError) -> Error {
+fn syntax(path: &Path, text: &str, e: ron::error::SpannedError) -> Error {
+    let src = crate::graph::source::SourceFile::new(path, text.to_string());
     Error::Syntax {
         loc: Loc {
             file: path.display().to_string(),
             line: e.span.start.line,
             col: e.span.start.col,
         },
-        message: e.code.to_string(),
+        message: crate::graph::file::ron_message(&src, &e),
     }
 }
 
@@ -138,10 +139,7 @@ fn starts_with_name(text: &str, name: &str) -> bool {
 /// Reads a campaign from a campaign file or from a graph's `campaign` section.
 /// `runs` and `seed` from the command line win over the file's.
 pub fn read(path: &Path, runs: Option<usize>, seed: Option<u64>) -> Result<Campaign, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        file: path.display().to_string(),
-        source: e,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(Error::io("read", path))?;
     let (graph, spec, graph_seed) = if starts_with_name(&text, "Campaign") {
         let f: CampaignFile = ron_options().from_str(&text).map_err(|e| syntax(path, &text, e))?;
         let graph = path.parent().unwrap_or(Path::new("")).join(&f.graph);

@@ -76,10 +76,7 @@ pub struct Spill {
 
 impl Spill {
     fn create(path: PathBuf) -> Result<Spill, Error> {
-        let f = std::fs::File::create(&path).map_err(|e| Error::Io {
-            file: path.display().to_string(),
-            source: e,
-        })?;
+        let f = std::fs::File::create(&path).map_err(Error::io("create", &path))?;
         Ok(Spill {
             path,
             out: BufWriter::new(f),
@@ -89,23 +86,18 @@ impl Spill {
 
     fn push(&mut self, x: f64) -> Result<(), Error> {
         self.n += 1;
-        self.out.write_all(&x.to_le_bytes()).map_err(|e| Error::Io {
-            file: self.path.display().to_string(),
-            source: e,
-        })
+        self.out
+            .write_all(&x.to_le_bytes())
+            .map_err(Error::io("write", &self.path))
     }
 
     /// The values, sorted (the file is removed).
     fn sorted(mut self) -> Result<Vec<f64>, Error> {
-        let err = |path: &Path, e: std::io::Error| Error::Io {
-            file: path.display().to_string(),
-            source: e,
-        };
-        self.out.flush().map_err(|e| err(&self.path, e))?;
+        self.out.flush().map_err(Error::io("write", &self.path))?;
         let mut bytes = Vec::with_capacity(self.n as usize * 8);
         std::fs::File::open(&self.path)
             .and_then(|mut f| f.read_to_end(&mut bytes))
-            .map_err(|e| err(&self.path, e))?;
+            .map_err(Error::io("read", &self.path))?;
         let _ = std::fs::remove_file(&self.path);
         let mut v: Vec<f64> = bytes
             .chunks_exact(8)
@@ -225,10 +217,7 @@ impl Accumulator {
     /// Spill files go to a fresh folder `dir` (removed by [`Accumulator::finish`]).
     pub fn new(dir: &Path, pools: &[PoolSpec]) -> Result<Accumulator, Error> {
         let _ = std::fs::remove_dir_all(dir);
-        std::fs::create_dir_all(dir).map_err(|e| Error::Io {
-            file: dir.display().to_string(),
-            source: e,
-        })?;
+        std::fs::create_dir_all(dir).map_err(Error::io("create the folder", dir))?;
         let mut a = Accumulator {
             dir: dir.to_path_buf(),
             columns: BTreeMap::new(),
@@ -406,14 +395,8 @@ fn cep50(px: Spill, py: Spill, sx: f64, sy: f64) -> Result<Option<f64>, Error> {
 }
 
 fn unsorted(mut s: Spill) -> Result<Vec<f64>, Error> {
-    s.out.flush().map_err(|e| Error::Io {
-        file: s.path.display().to_string(),
-        source: e,
-    })?;
-    let bytes = std::fs::read(&s.path).map_err(|e| Error::Io {
-        file: s.path.display().to_string(),
-        source: e,
-    })?;
+    s.out.flush().map_err(Error::io("write", &s.path))?;
+    let bytes = std::fs::read(&s.path).map_err(Error::io("read", &s.path))?;
     let _ = std::fs::remove_file(&s.path);
     Ok(bytes
         .chunks_exact(8)

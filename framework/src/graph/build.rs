@@ -360,7 +360,12 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
                         hint: did_you_mean(&closest(found, expected.iter().copied())),
                     },
                     code => {
-                        let what = lowercase_first(&code.to_string());
+                        let what = match code {
+                            ron::error::Error::ExceededRecursionLimit => {
+                                "values nest deeper than 128 levels".to_string()
+                            }
+                            code => lowercase_first(&code.to_string()),
+                        };
                         let message = match leaf.params.entry_at(off) {
                             Some((name, value)) => format!("parameter `{name}`: {what}, found `{value}`"),
                             None => format!("parameters: {what}"),
@@ -720,13 +725,31 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
             (s.clone(), refs)
         }
     };
+    // The last step's time must be counted in `u64` nanoseconds, with a step to spare.
+    let longest_ns = u64::MAX - 2 * base_ns;
     let stop_time = match stop.time_s {
-        Some(t) => Some(Time::from_secs_f64(t).ok_or_else(|| {
-            Error::invalid(
+        Some(t) if !t.is_finite() || t < 0.0 => {
+            return Err(Error::invalid(
                 Some(top_loc.clone()),
-                format!("stop time_s {t} is not a non-negative number of seconds"),
-            )
-        })?),
+                format!(
+                    "stop time_s {} is not a number of seconds ≥ 0",
+                    crate::check::short_number(t)
+                ),
+            ));
+        }
+        Some(t) => match Time::from_secs_f64(t).filter(|s| s.0 <= longest_ns) {
+            Some(s) => Some(s),
+            None => {
+                return Err(Error::invalid(
+                    Some(top_loc.clone()),
+                    format!(
+                        "stop time_s {} is beyond what the time counter holds: at most {:.4e} s (2⁶⁴ ns); stop sooner",
+                        crate::check::short_number(t),
+                        longest_ns as f64 / 1e9
+                    ),
+                ));
+            }
+        },
         None => None,
     };
     let mut stop_when = Vec::new();

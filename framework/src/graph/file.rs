@@ -27,6 +27,7 @@ use super::def::{EntryDef, EntryWhat, GraphDef, GraphRef, Located, ParamSrc};
 use super::flatten::Sources;
 use super::params::Origin;
 use super::source::Loc;
+use super::source::SourceFile;
 use crate::error::Error;
 use crate::registry::{closest, did_you_mean};
 use ron::value::RawValue;
@@ -133,22 +134,13 @@ pub(crate) fn offset_in(text: &str, slice: &str) -> Option<usize> {
 pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
     let src = &sources.files[file_idx];
     let text = src.text.as_str();
-    let file = ron_options().from_str::<GraphFile>(text).map_err(|e| {
-        let mut message = e.code.to_string();
-        if let ron::error::Error::NoSuchStructField { expected, found, .. } = &e.code {
-            message = format!(
-                "unknown field `{found}`{}",
-                did_you_mean(&closest(found, expected.iter().copied()))
-            );
-        }
-        Error::Syntax {
-            loc: Loc {
-                file: src.display_path(),
-                line: e.span.start.line,
-                col: e.span.start.col,
-            },
-            message,
-        }
+    let file = ron_options().from_str::<GraphFile>(text).map_err(|e| Error::Syntax {
+        loc: Loc {
+            file: src.display_path(),
+            line: e.span.start.line,
+            col: e.span.start.col,
+        },
+        message: ron_message(src, &e),
     })?;
     let param = |raw: &RawValue| {
         let t = raw.get_ron();
@@ -274,4 +266,77 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
         base_dir: src.path.parent().map(std::path::Path::to_path_buf).unwrap_or_default(),
         place: src.display_path(),
     })
+}
+
+/// What `ron` reports, said for a user: the nesting limit as a rule (not the library's
+/// options), unknown fields with the closest names, and, after any syntax error, the
+/// bracket the error is inside (`inside the `[` opened at 2:15`), or at the end of
+/// the text the bracket that is not closed.
+pub fn ron_message(src: &SourceFile, e: &ron::error::SpannedError) -> String {
+    let offset = src.offset_of(e.span.start.line, e.span.start.col);
+    let base = match &e.code {
+        ron::error::Error::NoSuchStructField { expected, found, .. } => {
+            return format!(
+                "unknown field `{found}`{}",
+                did_you_mean(&closest(found, expected.iter().copied()))
+            );
+        }
+        ron::error::Error::ExceededRecursionLimit => {
+            return "values nest deeper than 128 levels here; no graph or parameter file needs that many: look for brackets opened and never closed".into();
+        }
+        ron::error::Error::Eof => "unexpected end of the file".to_string(),
+        code => code.to_string(),
+    };
+    match open_bracket_before(&src.text, offset) {
+        Some((c, at)) => {
+            let (l, col) = src.line_col(at);
+            if offset >= src.text.trim_end().len() {
+                format!("{base}: the `{c}` opened at {l}:{col} is not closed")
+            } else {
+                format!("{base} (inside the `{c}` opened at {l}:{col})")
+            }
+        }
+        None => base,
+    }
+}
+
+/// The innermost bracket still open at byte `upto` of RON `text` (strings, characters
+/// and comments skipped), with its offset.
+fn open_bracket_before(text: &str, upto: usize) -> Option<(char, usize)> {
+    let b = text.as_bytes();
+    let upto = upto.min(b.len());
+    let mut stack: Vec<(char, usize)> = Vec::new();
+    let mut i = 0;
+    while i < upto {
+        match b[i] {
+            b'"' => {
+                i += 1;
+                while i < upto && b[i] != b'"' {
+                    if b[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < upto && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i + 1 < upto && !(b[i] == b'*' && b[i + 1] == b'/') {
+                    i += 1;
+                }
+                i += 1;
+            }
+            c @ (b'(' | b'[' | b'{') => stack.push((c as char, i)),
+            b')' | b']' | b'}' => {
+                stack.pop();
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    stack.pop()
 }

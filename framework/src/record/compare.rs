@@ -427,10 +427,23 @@ impl fmt::Display for Divergence {
                 ulps,
             } => {
                 write!(f, "differ at t = {time}: signal {signal}: {} vs {}", show(a), show(b))?;
-                match ulps {
-                    Some(1) => write!(f, " (1 ulp)"),
-                    Some(n) => write!(f, " ({n} ulps)"),
-                    None => Ok(()),
+                match (ulps, a, b) {
+                    (Some(1), ..) => write!(f, " (1 ulp)"),
+                    // Close floats: how many apart in the last place says how close.
+                    (Some(n), ..) if *n <= 1 << 20 => write!(f, " ({n} ulps)"),
+                    // Far apart (or of opposite signs, where ulps run to 10¹⁹): the
+                    // differences themselves.
+                    (_, Value::F64(x), Value::F64(y)) if x.is_finite() && y.is_finite() => {
+                        let d = y - x;
+                        let scale = x.abs().max(y.abs());
+                        write!(
+                            f,
+                            " (b − a = {}, relative {})",
+                            crate::check::short_number(d),
+                            crate::check::short_number(if scale > 0.0 { d.abs() / scale } else { 0.0 })
+                        )
+                    }
+                    _ => Ok(()),
                 }
             }
             Divergence::Sample { time, what } => write!(f, "differ at t = {time}: {what}"),
@@ -519,12 +532,17 @@ mod tests {
         let a = samples(6);
         let mut b = a.clone();
         b[7].2[0] = Value::F64(4.5);
+        // Far apart in the last place (2⁴⁹ ulps): the differences instead.
         assert_eq!(
             differ(&a, &b),
-            format!(
-                "differ at t = 0.04 s: signal ship/deck.z: 4.0 vs 4.5 ({} ulps)",
-                ulp_distance(4.0, 4.5).unwrap()
-            )
+            "differ at t = 0.04 s: signal ship/deck.z: 4.0 vs 4.5 (b − a = 0.5, relative 0.1111111111111111)"
+        );
+        // Across a sign change the ulps run to 10¹⁹; the differences say what happened.
+        let mut c = a.clone();
+        c[7].2[0] = Value::F64(-4.0);
+        assert_eq!(
+            differ(&a, &c),
+            "differ at t = 0.04 s: signal ship/deck.z: 4.0 vs -4.0 (b − a = -8, relative 2)"
         );
         b[2].2[4] = Value::Array(vec![1.0, 1.0 / 3.0, -1e-300, 1e300_f64.next_up().next_up()]);
         let (ra, rb) = (

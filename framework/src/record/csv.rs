@@ -43,6 +43,7 @@ struct Column {
 pub fn export_csv(record: &Record, pattern: Option<&str>, out: &mut dyn Write) -> Result<usize, RecordError> {
     let columns = select(record, pattern)?;
     let io = |source| RecordError::Io {
+        op: "write",
         file: "CSV output".to_string(),
         source,
     };

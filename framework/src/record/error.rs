@@ -22,8 +22,10 @@ pub enum Part {
 /// Why a record could not be written, read or exported.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("{file}: {source}")]
+    /// A write (or read) of the record failed; `op` says which.
+    #[error("{file}: cannot {op}: {source}")]
     Io {
+        op: &'static str,
         file: String,
         #[source]
         source: std::io::Error,
@@ -118,8 +120,8 @@ pub enum RecordError {
     #[error("{file}: stop time t = {stop} is before the last sample at t = {last}")]
     StopBeforeLastSample { file: String, stop: Time, last: Time },
 
-    #[error("{file}: an earlier write to this record failed; the record is incomplete")]
-    WriterFailed { file: String },
+    #[error("{file}: an earlier write to this record failed ({first}); the record is incomplete")]
+    WriterFailed { file: String, first: String },
 
     #[error("{file}: no signal matches {pattern:?}; signals in this record include: {available} ({count} in all)")]
     NoSignalMatches {

@@ -44,6 +44,7 @@ impl Record {
     pub fn open(path: &Path) -> Result<Record, RecordError> {
         let file = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+            op: "read",
             file: file.clone(),
             source,
         })?;

@@ -36,7 +36,8 @@ pub struct RecordWriter<W: Write = File> {
     samples: u64,
     last: Option<Time>,
     group_last: Vec<Option<Time>>,
-    failed: bool,
+    /// The first write that failed, if one did: every later call gives it again.
+    failed: Option<String>,
 }
 
 impl RecordWriter<File> {
@@ -44,6 +45,7 @@ impl RecordWriter<File> {
     pub fn create(path: &Path, header: RecordHeader) -> Result<RecordWriter<File>, RecordError> {
         let file = path.display().to_string();
         let out = File::create(path).map_err(|source| RecordError::Io {
+            op: "create",
             file: file.clone(),
             source,
         })?;
@@ -82,7 +84,7 @@ impl<W: Write> RecordWriter<W> {
             samples: 0,
             last: None,
             group_last: vec![None; groups],
-            failed: false,
+            failed: None,
         };
         w.scratch.extend_from_slice(&MAGIC);
         w.scratch.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -193,6 +195,7 @@ impl<W: Write> RecordWriter<W> {
         let whole = hex(&self.hasher.finalize());
         let file = self.file;
         let inner = self.out.into_inner().map_err(|e| RecordError::Io {
+            op: "write",
             file,
             source: e.into_error(),
         })?;
@@ -200,9 +203,10 @@ impl<W: Write> RecordWriter<W> {
     }
 
     fn check_usable(&self) -> Result<(), RecordError> {
-        if self.failed {
+        if let Some(first) = &self.failed {
             return Err(RecordError::WriterFailed {
                 file: self.file.clone(),
+                first: first.clone(),
             });
         }
         Ok(())
@@ -212,8 +216,9 @@ impl<W: Write> RecordWriter<W> {
     fn emit(&mut self) -> Result<(), RecordError> {
         self.hasher.update(&self.scratch);
         if let Err(source) = self.out.write_all(&self.scratch) {
-            self.failed = true;
+            self.failed = Some(source.to_string());
             return Err(RecordError::Io {
+                op: "write",
                 file: self.file.clone(),
                 source,
             });
@@ -362,10 +367,10 @@ mod tests {
             }
             k += 1;
         };
-        assert_eq!(first.to_string(), "runs/a/record: disk full");
+        assert_eq!(first.to_string(), "runs/a/record: cannot write: disk full");
         assert_eq!(
             message(w.write_sample(0, Time(k * 10_000_000), &values)),
-            "runs/a/record: an earlier write to this record failed; the record is incomplete"
+            "runs/a/record: an earlier write to this record failed (disk full); the record is incomplete"
         );
     }
 }
