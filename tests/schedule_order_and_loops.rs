@@ -274,7 +274,9 @@ proptest! {
             Err(e) => e,
         };
         prop_assert!(matches!(e, Error::AlgebraicLoop { .. }), "{e}");
-        let msg = e.to_string();
+        let full = e.to_string();
+        // `file:line:col: ` of the first connection, then the loop.
+        let msg = full.split_once(": ").map_or(full.as_str(), |(_, m)| m);
         prop_assert!(msg.starts_with(LOOP_PREFIX) && msg.ends_with(LOOP_SUFFIX), "{}", msg);
         let hops_text = &msg[LOOP_PREFIX.len()..msg.len() - LOOP_SUFFIX.len()];
 
@@ -283,6 +285,9 @@ proptest! {
         let conns: BTreeSet<Conn> = graph.conns().into_iter().collect();
         let mut hops = Vec::new();
         for hop in hops_text.split(", ") {
+            // Each hop with its place in the file: `a.y -> b.u (12:9)`.
+            let (hop, place) = hop.rsplit_once(" (").ok_or_else(|| TestCaseError::fail(format!("hop `{hop}` has no place in {msg}")))?;
+            prop_assert!(place.ends_with(')') && place.contains(':'), "place `{}` of hop `{}`", place, hop);
             let (from, to) = hop.split_once(" -> ").ok_or_else(|| TestCaseError::fail(format!("hop `{hop}` in {msg}")))?;
             let (from_block, from_port) = from.rsplit_once('.').unwrap();
             let (to_block, to_port) = to.rsplit_once('.').unwrap();
@@ -319,7 +324,11 @@ fn a_self_loop_of_one_gain_is_refused_with_its_one_hop() {
         gain_units: true,
     };
     let e = write_and_load(&graph, &dir).err().unwrap();
-    assert_eq!(e.to_string(), format!("{LOOP_PREFIX}echo.y -> echo.u{LOOP_SUFFIX}"));
+    let file = dir.join("random.ron").display().to_string();
+    assert_eq!(
+        e.to_string(),
+        format!("{file}:11:9: {LOOP_PREFIX}echo.y -> echo.u (11:9){LOOP_SUFFIX}")
+    );
 }
 
 fn f64_of(v: &Value) -> f64 {

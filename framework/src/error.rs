@@ -97,9 +97,10 @@ pub enum Error {
     },
 
     #[error(
-        "algebraic loop through direct-feedthrough connections: {cycle}. Break it by making one block in the loop non-feedthrough (a `first_order_lag`, an `integrator` or another block whose output depends only on its state), or by delaying one signal"
+        "{}algebraic loop through direct-feedthrough connections: {cycle}. Break it by making one block in the loop non-feedthrough (a `first_order_lag`, an `integrator` or another block whose output depends only on its state), or by delaying one signal",
+        at(.loc)
     )]
-    AlgebraicLoop { cycle: String },
+    AlgebraicLoop { loc: Option<Loc>, cycle: String },
 
     #[error("{}cannot read {file}: {reason}", at(.loc))]
     MissingFile {

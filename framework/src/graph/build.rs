@@ -671,7 +671,8 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
     }
 
     // 7. Feedthrough loops and the output order.
-    let order = schedule(&blocks, &signals, &wires)?;
+    let wire_locs: Vec<&Loc> = wire_conn.iter().map(|c| &c.loc).collect();
+    let order = schedule(&blocks, &signals, &wires, &wire_locs)?;
 
     // 8. External outputs.
     let mut outputs = Vec::new();
@@ -1076,7 +1077,7 @@ fn infer_units(
 /// Blocks left over are in or behind an algebraic loop: the strongly connected sets
 /// among them (Kosaraju's algorithm, iterative, so that a graph of 10⁵ blocks does not
 /// exhaust the stack) name one, port by port.
-fn schedule(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire]) -> Result<Vec<usize>, Error> {
+fn schedule(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire], locs: &[&Loc]) -> Result<Vec<usize>, Error> {
     let mut edges = BTreeSet::new();
     for w in wires.iter().filter(|w| w.feedthrough) {
         edges.insert((signals[w.signal].block, w.to_block));
@@ -1113,57 +1114,75 @@ fn schedule(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire]) -> Result<
     // The loop whose first block comes first by path, so that the message is stable.
     loops.sort();
     let members = loops.into_iter().next().unwrap_or_default();
-    Err(Error::AlgebraicLoop {
-        cycle: describe_cycle(blocks, signals, wires, &members),
-    })
+    let (cycle, first) = describe_cycle(blocks, signals, wires, locs, &members);
+    Err(Error::AlgebraicLoop { loc: first, cycle })
 }
 
-/// One cycle inside a strongly connected set, port by port:
-/// `a.y -> b.u, b.y -> a.u`. Breadth-first from the set's first block back to it, so
-/// the cycle named is a shortest one through that block.
-fn describe_cycle(blocks: &[Block], signals: &[SignalInfo], wires: &[Wire], members: &BTreeSet<usize>) -> String {
+/// One cycle inside a strongly connected set, port by port, each connection with
+/// where it is written: `a.y -> b.u (g.ron:9:9), b.y -> a.u (g.ron:10:9)`, and the
+/// place of the first. Breadth-first from the set's first block back to it, so the
+/// cycle named is a shortest one through that block.
+fn describe_cycle(
+    blocks: &[Block],
+    signals: &[SignalInfo],
+    wires: &[Wire],
+    locs: &[&Loc],
+    members: &BTreeSet<usize>,
+) -> (String, Option<Loc>) {
     // Edges inside the set, with the wire that makes them, in a fixed order.
-    let inside: Vec<&Wire> = wires
+    let inside: Vec<(usize, &Wire)> = wires
         .iter()
-        .filter(|w| w.feedthrough && members.contains(&signals[w.signal].block) && members.contains(&w.to_block))
+        .enumerate()
+        .filter(|(_, w)| w.feedthrough && members.contains(&signals[w.signal].block) && members.contains(&w.to_block))
         .collect();
     let Some(&start) = members.iter().next() else {
-        return String::new();
+        return (String::new(), None);
     };
-    let mut from: BTreeMap<usize, &Wire> = BTreeMap::new();
+    let mut from: BTreeMap<usize, (usize, &Wire)> = BTreeMap::new();
     let mut queue = std::collections::VecDeque::from([start]);
     let mut closing = None;
     'search: while let Some(at) = queue.pop_front() {
-        for w in inside.iter().filter(|w| signals[w.signal].block == at) {
+        for &(k, w) in inside.iter().filter(|(_, w)| signals[w.signal].block == at) {
             if w.to_block == start {
-                closing = Some(*w);
+                closing = Some((k, w));
                 break 'search;
             }
             if let std::collections::btree_map::Entry::Vacant(e) = from.entry(w.to_block) {
-                e.insert(w);
+                e.insert((k, w));
                 queue.push_back(w.to_block);
             }
         }
     }
     let Some(last) = closing else {
-        return String::new();
+        return (String::new(), None);
     };
     // Walk back from the wire that closes the cycle to the start.
     let mut path = vec![last];
-    let mut at = signals[last.signal].block;
+    let mut at = signals[last.1.signal].block;
     while at != start {
-        let Some(w) = from.get(&at) else { break };
+        let Some(&w) = from.get(&at) else { break };
         path.push(w);
-        at = signals[w.signal].block;
+        at = signals[w.1.signal].block;
     }
     path.reverse();
-    path.iter()
-        .map(|w| {
+    let first = path.first().map(|(k, _)| locs[*k].clone());
+    // Each connection's place: `line:col` in the first one's file, else in full.
+    let place = |l: &Loc| match &first {
+        Some(f) if f.file == l.file && l.line > 0 => format!("{}:{}", l.line, l.col),
+        _ => l.to_string(),
+    };
+    let text = path
+        .iter()
+        .map(|(k, w)| {
             format!(
-                "{} -> {}.{}",
-                signals[w.signal].name, blocks[w.to_block].path, blocks[w.to_block].decl.inputs[w.to_input].port.name
+                "{} -> {}.{} ({})",
+                signals[w.signal].name,
+                blocks[w.to_block].path,
+                blocks[w.to_block].decl.inputs[w.to_input].port.name,
+                place(locs[*k])
             )
         })
         .collect::<Vec<_>>()
-        .join(", ")
+        .join(", ");
+    (text, first)
 }
