@@ -46,6 +46,9 @@ enum Command {
         /// Override a parameter: `component.parameter=value` (RON value); repeatable.
         #[arg(long = "set", value_name = "K=V")]
         sets: Vec<String>,
+        /// Run even if the record would be larger than 10 GiB.
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a graph; print each component, its rate and its place in the tick.
     Check {
@@ -260,8 +263,28 @@ fn record_path(p: &Path) -> PathBuf {
 
 fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
     match cmd {
-        Command::Run { graph, out, seed, sets } => {
+        Command::Run {
+            graph,
+            out,
+            seed,
+            sets,
+            force,
+        } => {
             let model = load(&graph, &registry(), &LoadOptions::with_sets(seed, sets))?;
+            if let Some(bytes) = shipland_framework::run::record_size_estimate(&model)
+                && bytes > shipland_framework::run::RECORD_SIZE_LIMIT
+                && !force
+            {
+                return Err(Error::invalid(
+                    None,
+                    format!(
+                        "{}: its record would take up to {:.1} GB (its groups' rates up to the stop at {}); record fewer signals or at lower rates, stop sooner, or give --force",
+                        graph.display(),
+                        bytes as f64 / 1e9,
+                        model.stop_time.unwrap_or_default()
+                    ),
+                ));
+            }
             let dir = out.unwrap_or_else(|| Path::new("runs").join(&model.name));
             let r = run_to_dir(model, &graph, &dir, &mut |_| {})?;
             let s = &r.summary;

@@ -484,3 +484,26 @@ fn pandas_reads(path: &PathBuf, csv: &str, header: &[String]) {
     assert_eq!(got["columns"], serde_json::json!(header));
     assert_eq!(got["dtypes"], serde_json::json!(["float64"]));
 }
+
+/// A graph whose record would be enormous is refused up front, with the estimate,
+/// unless `--force`.
+#[test]
+fn an_enormous_record_is_refused_up_front() {
+    let d = common::scratch("cli_huge_record");
+    let g = d.join("huge.ron");
+    std::fs::write(
+        &g,
+        r#"Graph(base_rate_hz: 1e9, stop: (time_s: 20.0), components: [(name: "w", kind: "sine")], record: [(signals: ["*"])])"#,
+    )
+    .unwrap();
+    let out = common::shipland(&["run", g.to_str().unwrap(), "--out", d.join("r").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        common::text(&out.stderr).trim(),
+        format!(
+            "error: {}: its record would take up to 380.0 GB (its groups' rates up to the stop at 20 s); record fewer signals or at lower rates, stop sooner, or give --force",
+            g.display()
+        )
+    );
+    assert!(!d.join("r").exists(), "nothing is written for a refused run");
+}

@@ -83,6 +83,42 @@ pub fn header_of(model: &Model) -> RecordHeader {
     }
 }
 
+/// Bytes one value of type `ty` takes in a record (the most, for byte packets).
+fn value_bytes(ty: &crate::value::ValueType) -> u64 {
+    use crate::value::ValueType as T;
+    match ty {
+        T::F64 | T::I64 => 8,
+        T::Bool => 1,
+        T::Vec3 => 24,
+        T::Array(n) => 8 * *n as u64,
+        T::Message(m) => m.fields.iter().map(|f| value_bytes(&f.ty)).sum(),
+        T::Bytes { max_len } => 4 + *max_len as u64,
+        T::Any => 8,
+    }
+}
+
+/// The most bytes the model's record can take, when it has a stop time (a run that
+/// stops on a signal may end sooner): every group sampled at each of its steps up to
+/// the stop, plus the header.
+pub fn record_size_estimate(model: &Model) -> Option<u64> {
+    let stop = model.stop_time?;
+    let header = serde_json::to_vec(&header_of(model)).map_or(0, |h| h.len() as u64);
+    let mut total = 16 + header + 54;
+    for g in &model.record {
+        let samples = stop.0 / g.rate.period_ns() + 1;
+        let per: u64 = 11
+            + g.signals
+                .iter()
+                .map(|&s| value_bytes(&model.signals[s].ty))
+                .sum::<u64>();
+        total = total.saturating_add(samples.saturating_mul(per));
+    }
+    Some(total)
+}
+
+/// A record larger than this is refused unless the caller insists (`--force`).
+pub const RECORD_SIZE_LIMIT: u64 = 10 << 30;
+
 /// Writes every sample to a record file.
 pub struct Recorder {
     writer: RecordWriter,
