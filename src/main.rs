@@ -46,7 +46,8 @@ enum Command {
         /// Override a parameter: `component.parameter=value` (RON value); repeatable.
         #[arg(long = "set", value_name = "K=V")]
         sets: Vec<String>,
-        /// Run even if the record would be larger than 10 GiB.
+        /// Run even if the record would be larger than 10 GiB, or into a folder that
+        /// holds other files or a run of another graph.
         #[arg(long)]
         force: bool,
     },
@@ -101,6 +102,9 @@ enum Command {
         /// Override a parameter of the part (full path, e.g. `uav/airframe.mass_kg=11`); repeatable.
         #[arg(long = "set", value_name = "K=V")]
         sets: Vec<String>,
+        /// Write into DIR even if it holds other files or a run of another graph.
+        #[arg(long)]
+        force: bool,
     },
     /// Write a record as CSV (pandas reads it; units in the header).
     ExportCsv {
@@ -286,6 +290,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 ));
             }
             let dir = out.unwrap_or_else(|| Path::new("runs").join(&model.name));
+            shipland_framework::output::claim_run_dir(&dir, &model.name, force)?;
             let r = run_to_dir(model, &graph, &dir, &mut |_| {})?;
             let s = &r.summary;
             println!(
@@ -348,10 +353,12 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             prefix,
             out,
             sets,
+            force,
         } => {
             let opts = shipland_framework::replay::ReplayOptions {
                 prefix: prefix.clone(),
                 sets,
+                force,
             };
             let out = out.unwrap_or_else(|| {
                 let stem = part
@@ -388,7 +395,10 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             let mut buf: Vec<u8> = Vec::new();
             export_csv(&r, signals.as_deref(), &mut buf).map_err(|e| Error::Record(e.to_string()))?;
             match out {
-                Some(p) => std::fs::write(&p, &buf).map_err(Error::io("write", &p))?,
+                Some(p) => {
+                    shipland_framework::output::refuse_same_file(&p, &[&record_path(&record)], "CSV")?;
+                    shipland_framework::output::write_atomic(&p, &buf)?;
+                }
                 None => {
                     use std::io::Write;
                     let _ = std::io::stdout().write_all(&buf);
@@ -435,6 +445,8 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Merge { dirs, out } => {
+            let inputs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+            shipland_framework::output::refuse_same_file(&out, &inputs, "merged campaign")?;
             let s = campaign::merge(&dirs, &out)?;
             print_campaign(&out, &s);
             Ok(ExitCode::SUCCESS)

@@ -251,6 +251,7 @@ fn a_part_replayed_from_its_recorded_boundary_is_identical() {
         &ReplayOptions {
             prefix: Some("uav".into()),
             sets: vec!["uav/airframe.mass_kg=11.0".into()],
+            force: false,
         },
     )
     .unwrap();

@@ -14,6 +14,17 @@ pub fn short_number(x: f64) -> String {
     }
 }
 
+/// Text cut to about `max` characters for a message, with how much was left out
+/// (`a 2 MB name gave a 2 MB line`).
+pub fn shorten(text: &str, max: usize) -> String {
+    let n = text.chars().count();
+    if n <= max {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(max).collect();
+    format!("{head}… ({} more characters)", n - max)
+}
+
 /// ` m` for a unit `m`; nothing for the dimensionless unit `1`.
 fn unit_suffix(unit: &str) -> String {
     match unit.trim() {

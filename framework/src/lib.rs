@@ -21,6 +21,7 @@ pub mod error;
 pub mod exec;
 pub mod harness;
 pub mod math;
+pub mod output;
 pub mod record;
 pub mod registry;
 pub mod replay;

@@ -39,6 +39,8 @@ pub struct ReplayOptions {
     pub prefix: Option<String>,
     /// Overrides applied after the run's own: a replay into a changed part.
     pub sets: Vec<String>,
+    /// Write into `out` even if it holds other files or another graph's run.
+    pub force: bool,
 }
 
 /// One external input of the part and the recorded values that feed it.
@@ -254,6 +256,8 @@ pub fn replay(
             ),
         ));
     }
+    crate::output::refuse_same_file(out, &[from], "replay")?;
+    crate::output::claim_run_dir(out, &model.name, opts.force)?;
     let end = record.end().stop_time;
     let mut sim = Simulation::new(model);
     let mut next = vec![0usize; feeds.len()];

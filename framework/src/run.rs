@@ -119,34 +119,56 @@ pub fn record_size_estimate(model: &Model) -> Option<u64> {
 /// A record larger than this is refused unless the caller insists (`--force`).
 pub const RECORD_SIZE_LIMIT: u64 = 10 << 30;
 
-/// Writes every sample to a record file.
+/// Writes every sample to a record file: a temporary file beside it, renamed into
+/// place when the record ends (see [`crate::output`]).
 pub struct Recorder {
-    writer: RecordWriter,
+    writer: RecordWriter<std::io::BufWriter<std::fs::File>>,
+    pending: crate::output::PendingFile,
 }
 
 impl Recorder {
     pub fn create(path: &Path, model: &Model) -> Result<Recorder, Error> {
-        let writer = RecordWriter::create(path, header_of(model)).map_err(|e| Error::Record(e.to_string()))?;
-        Ok(Recorder { writer })
+        let pending = crate::output::PendingFile::create(path)?;
+        let file = pending
+            .file
+            .try_clone()
+            .map_err(Error::io("open", pending.temp_path()))?;
+        let writer = RecordWriter::new(
+            std::io::BufWriter::new(file),
+            path.display().to_string(),
+            header_of(model),
+        )
+        .map_err(|e| Error::Record(e.to_string()))?;
+        Ok(Recorder { writer, pending })
     }
 
     pub fn sample_count(&self) -> u64 {
         self.writer.sample_count()
     }
 
-    /// Writes the end block; returns the file's SHA-256.
+    /// Writes the end block and renames the record into place; returns its SHA-256.
     pub fn finish(self, stop_time: Time, reason: &StopReason) -> Result<String, Error> {
         let (status, text) = match reason {
             StopReason::Error(e) => (EndStatus::Error, e.clone()),
             other => (EndStatus::Completed, other.to_string()),
         };
-        self.writer
-            .finish(RecordEnd {
-                stop_time,
-                status,
-                reason: text,
-            })
-            .map_err(|e| Error::Record(e.to_string()))
+        let done = self.writer.finish_into_inner(RecordEnd {
+            stop_time,
+            status,
+            reason: text,
+        });
+        match done {
+            Ok((sha, mut out)) => {
+                use std::io::Write;
+                out.flush().map_err(Error::io("write", self.pending.temp_path()))?;
+                self.pending.commit()?;
+                Ok(sha)
+            }
+            Err(e) => {
+                self.pending.abandon();
+                Err(Error::Record(e.to_string()))
+            }
+        }
     }
 }
 
@@ -286,7 +308,7 @@ fn record_run(sim: &mut Simulation, graph_file: &Path, dir: &Path, body: &mut Bo
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| Error::invalid(None, format!("summary.json: {e}")))?;
     let summary_path = dir.join("summary.json");
-    std::fs::write(&summary_path, json + "\n").map_err(Error::io("write", &summary_path))?;
+    crate::output::write_atomic(&summary_path, (json + "\n").as_bytes())?;
     Ok(RunResult {
         summary,
         outcome,

@@ -147,6 +147,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, pools: &[PoolSpec]) -> Result<Campaig
         ));
     }
     std::fs::create_dir_all(out).map_err(Error::io("create the folder", out))?;
+    let _lock = super::runner::lock_folder(out)?;
     let meta = Meta { shard: (0, 1), ..first };
     let meta_path = out.join("meta.json");
     std::fs::write(

@@ -160,6 +160,30 @@ pub fn read_meta(dir: &Path) -> Result<Option<Meta>, Error> {
     }
 }
 
+/// Locks campaign folder `dir` for this process (the lock goes when the file does):
+/// a second process on the same folder is refused instead of adding every run twice.
+pub fn lock_folder(dir: &Path) -> Result<std::fs::File, Error> {
+    let path = dir.join(".lock");
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(Error::io("open", &path))?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(Error::invalid(
+            None,
+            format!(
+                "{} is in use by another shipland process (it holds {}); wait for it to finish, or give another --out",
+                dir.display(),
+                path.display()
+            ),
+        )),
+        Err(std::fs::TryLockError::Error(e)) => Err(Error::io("lock", &path)(e)),
+    }
+}
+
 /// The message of a panic's payload.
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
@@ -233,6 +257,8 @@ pub struct Ran {
     pub ran: usize,
     /// What names the campaign (as written to `meta.json`).
     pub meta: Meta,
+    /// The folder's lock, held while this lives (the outputs are written under it).
+    _lock: std::fs::File,
 }
 
 /// Runs the campaign's missing runs of this shard, appending each finished run to
@@ -244,6 +270,8 @@ pub fn run(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Ran, Error> {
     std::fs::create_dir_all(&opts.out).map_err(Error::io("create the folder", &opts.out))?;
+    // One process at a time in a campaign folder: held until this function returns.
+    let lock = lock_folder(&opts.out)?;
     let prepared = Prepared::new(c, registry, opts)?;
     let meta = prepared.meta.clone();
     let meta_path = opts.out.join("meta.json");
@@ -350,6 +378,7 @@ pub fn run(
         resumed: done.len(),
         ran: to_make,
         meta,
+        _lock: lock,
     })
 }
 

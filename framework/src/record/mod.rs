@@ -99,5 +99,5 @@ pub use format::{
     WireInfo, validate_header,
 };
 pub use glob::glob_match;
-pub use reader::{Record, Sample};
+pub use reader::{Record, Sample, read_header_only};
 pub use writer::RecordWriter;
