@@ -206,7 +206,7 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", shipland_framework::check::shorten_words(&e.to_string()));
             ExitCode::from(2)
         }
     }
@@ -314,7 +314,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             }
             println!("  summary: {}", r.dir.join("summary.json").display());
             if let Some(e) = &r.outcome.error {
-                eprintln!("error: {e}");
+                eprintln!("error: {}", shipland_framework::check::shorten_words(&e.to_string()));
                 return Ok(ExitCode::from(1));
             }
             Ok(ExitCode::SUCCESS)
@@ -385,7 +385,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 r.dir.display()
             );
             if let Some(e) = &r.outcome.error {
-                eprintln!("error: {e}");
+                eprintln!("error: {}", shipland_framework::check::shorten_words(&e.to_string()));
                 return Ok(ExitCode::from(1));
             }
             Ok(ExitCode::SUCCESS)

@@ -25,6 +25,30 @@ pub fn shorten(text: &str, max: usize) -> String {
     format!("{head}… ({} more characters)", n - max)
 }
 
+/// A message with every run of more than 200 characters without a blank cut short:
+/// a 2 MB name in a graph gives a line, not 2 MB.
+pub fn shorten_words(message: &str) -> String {
+    if message.len() <= 400 && message.split_whitespace().all(|w| w.len() <= 200) {
+        return message.to_string();
+    }
+    let mut out = String::with_capacity(message.len().min(4096));
+    let mut word = String::new();
+    let flush = |word: &mut String, out: &mut String| {
+        out.push_str(&shorten(word, 200));
+        word.clear();
+    };
+    for c in message.chars() {
+        if c.is_whitespace() {
+            flush(&mut word, &mut out);
+            out.push(c);
+        } else {
+            word.push(c);
+        }
+    }
+    flush(&mut word, &mut out);
+    out
+}
+
 /// ` m` for a unit `m`; nothing for the dimensionless unit `1`.
 fn unit_suffix(unit: &str) -> String {
     match unit.trim() {

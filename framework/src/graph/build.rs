@@ -329,7 +329,7 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
             .or_else(|| factory.default_rate_hz(&leaf.params.text))
             .unwrap_or(base_hz);
         let rate = fit_rate(hz, base_ns).map_err(|e| Error::BadRate {
-            loc: leaf.loc.clone(),
+            loc: leaf.rate_loc.clone().unwrap_or_else(|| leaf.loc.clone()),
             component: leaf.path.clone(),
             message: e.to_string(),
         })?;

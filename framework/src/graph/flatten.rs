@@ -96,6 +96,8 @@ pub struct Leaf {
     pub path: String,
     pub kind: String,
     pub rate_hz: Option<f64>,
+    /// Where a `rate_hz` override came from (`--set x.rate_hz=3`), to blame it.
+    pub rate_loc: Option<Loc>,
     pub params: ParamText,
     pub layers: Layers,
     /// Overrides that reached it from outside the graph that declares it (enclosing
@@ -326,6 +328,7 @@ impl Flat {
                 leaf.inherited.push((t.ov.key.join("."), t.ov.value.clone()));
                 if t.ov.key == ["rate_hz"] {
                     leaf.rate_hz = Some(parse_rate(&t, &leaf.path)?);
+                    leaf.rate_loc = Some(t.loc.clone());
                     continue;
                 }
                 leaf.layers.overrides.push(t.ov.clone());
@@ -908,6 +911,7 @@ fn leaf_of(
     // Layer 4: enclosing subgraphs' overrides (innermost first) and `--set` (last).
     // The key `rate_hz` sets the component's rate rather than a parameter.
     let mut rate = entry.rate_hz;
+    let mut rate_loc = None;
     let mut from_outside = Vec::new();
     for t in inherited {
         if path_matches(&t.pattern, path) {
@@ -915,6 +919,7 @@ fn leaf_of(
             from_outside.push((t.ov.key.join("."), t.ov.value.clone()));
             if t.ov.key == ["rate_hz"] {
                 rate = Some(parse_rate(t, path)?);
+                rate_loc = Some(t.loc.clone());
             } else {
                 overrides.push(t.ov.clone());
             }
@@ -934,6 +939,7 @@ fn leaf_of(
         path: path.to_string(),
         kind: kind.to_string(),
         rate_hz: rate,
+        rate_loc,
         params,
         layers,
         inherited: from_outside,
