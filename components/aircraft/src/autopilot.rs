@@ -10,6 +10,7 @@
 //! the period.
 
 use crate::aero::{G, isa_density};
+use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
@@ -173,7 +174,7 @@ struct AutopilotState {
     /// Altitude reference, m (`None` until the first update: then the altitude then).
     h_ref: Option<f64>,
     /// Pitch-rate filter state (γ̇ reference [rad/s], its rate [rad/s²]).
-    pitch: [f64; 2],
+    pitch: Vector2<f64>,
     /// Airspeed integrator, as an acceleration bias, m/s².
     accel_bias: f64,
     /// The airspeed the loop should have by now: the command through the first-order
@@ -269,7 +270,7 @@ pub struct Autopilot {
     /// e^(−dt/τ_V) of the airspeed reference.
     airspeed_decay: f64,
     /// e^(A dt) of the pitch-rate filter.
-    pitch_phi: [[f64; 2]; 2],
+    pitch_phi: Matrix2<f64>,
     phi_max: f64,
     roll_step: f64,
     n_z_step: f64,
@@ -308,30 +309,27 @@ struct Effective {
     h_ref: f64,
 }
 
-/// e^(A t) for a 2×2 matrix A, by scaling and squaring with a Taylor series
-/// (plain arithmetic, so the same bits everywhere).
-fn expm2(a: [[f64; 2]; 2], t: f64) -> [[f64; 2]; 2] {
-    let mul = |x: [[f64; 2]; 2], y: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
-        std::array::from_fn(|i| std::array::from_fn(|j| x[i][0] * y[0][j] + x[i][1] * y[1][j]))
-    };
-    let norm = a.iter().flatten().map(|x| (x * t).abs()).fold(0.0, f64::max);
+/// e^(A t) for a 2×2 matrix A, by scaling and squaring with a Taylor series:
+/// plain arithmetic, so the same bits everywhere (nalgebra's `Matrix::exp` takes
+/// logarithms and powers from the platform's libm).
+fn expm2(a: Matrix2<f64>, t: f64) -> Matrix2<f64> {
+    let norm = (a * t).amax();
     let mut squarings = 0;
     let mut scale = t;
     while norm * scale / t > 0.25 && squarings < 60 {
         scale *= 0.5;
         squarings += 1;
     }
-    let m: [[f64; 2]; 2] = std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] * scale));
+    let m = a * scale;
     // Taylor to the 16th power: the remainder is below 0.25^17/17! ≈ 1e-25.
-    let mut sum = [[1.0, 0.0], [0.0, 1.0]];
-    let mut term = [[1.0, 0.0], [0.0, 1.0]];
+    let mut sum = Matrix2::identity();
+    let mut term = Matrix2::identity();
     for k in 1..=16 {
-        term = mul(term, m);
-        term = std::array::from_fn(|i| std::array::from_fn(|j| term[i][j] / k as f64));
-        sum = std::array::from_fn(|i| std::array::from_fn(|j| sum[i][j] + term[i][j]));
+        term = term * m / k as f64;
+        sum += term;
     }
     for _ in 0..squarings {
-        sum = mul(sum, sum);
+        sum = sum * sum;
     }
     sum
 }
@@ -402,7 +400,7 @@ impl Kind for Autopilot {
             timeout_ticks: (p.lost_link_timeout_s / dt - 1e-9).ceil() as u64,
             turn_decay: math::exp(-dt / p.turn_tau_s),
             airspeed_decay: math::exp(-dt / p.airspeed_tau_s),
-            pitch_phi: expm2([[0.0, 1.0], [-w * w, -2.0 * z * w]], dt),
+            pitch_phi: expm2(Matrix2::new(0.0, 1.0, -w * w, -2.0 * z * w), dt),
             phi_max: p.phi_max_deg.to_radians(),
             roll_step: p.roll_rate_max_deg_s.to_radians() * dt,
             n_z_step: p.n_z_rate_max_per_s * dt,
@@ -420,7 +418,7 @@ impl Kind for Autopilot {
                 airspeed_set: false,
                 turn_ref: 0.0,
                 h_ref: None,
-                pitch: [0.0; 2],
+                pitch: Vector2::zeros(),
                 accel_bias: 0.0,
                 v_ref: None,
                 last: None,
@@ -507,7 +505,7 @@ impl Autopilot {
             let h_acc = 2.0 * z * w * (climb - v * sg) + w * w * err;
             h_acc / (v * cg)
         } else {
-            s.pitch[0]
+            s.pitch.x
         };
         let n_z_des = (cg + v * gamma_rate / G) / math::cos(phi);
         let n_z = rate_limit(n_z_des, last.map(|c| c.n_z), self.n_z_step).clamp(p.n_z_min, p.n_z_max);
@@ -613,13 +611,11 @@ impl Component for Autopilot {
             } else {
                 h_ref
             });
-            s.pitch = [0.0; 2];
+            s.pitch = Vector2::zeros();
         } else {
             // Exact step of ẍ = ω² (u − x) − 2ζω ẋ for u held: its fixed point is (u, 0).
-            let u = s.cmd.pitch_rate;
-            let d = [s.pitch[0] - u, s.pitch[1]];
-            let f = self.pitch_phi;
-            s.pitch = [u + f[0][0] * d[0] + f[0][1] * d[1], f[1][0] * d[0] + f[1][1] * d[1]];
+            let fixed = Vector2::new(s.cmd.pitch_rate, 0.0);
+            s.pitch = fixed + self.pitch_phi * (s.pitch - fixed);
             s.h_ref = Some(fb.h);
         }
         s.since_cmd_ticks = s.since_cmd_ticks.saturating_add(1);
@@ -760,24 +756,17 @@ mod tests {
         // e^(A dt) from scaling and squaring against the closed form of the
         // underdamped oscillator: agreement to a few ulp of its entries (≤ 1).
         let (w, z, dt): (f64, f64, f64) = (0.7, 0.8, 0.37);
-        let f = expm2([[0.0, 1.0], [-w * w, -2.0 * z * w]], dt);
+        let f = expm2(Matrix2::new(0.0, 1.0, -w * w, -2.0 * z * w), dt);
         let (s, wd) = (z * w, w * math::sqrt(1.0 - z * z));
         let (sn, cs) = math::sin_cos(wd * dt);
         let e = math::exp(-s * dt);
-        let want = [
-            [e * (cs + s / wd * sn), e * sn / wd],
-            [-e * w * w * sn / wd, e * (cs - s / wd * sn)],
-        ];
-        for i in 0..2 {
-            for j in 0..2 {
-                assert!(
-                    (f[i][j] - want[i][j]).abs() < 1e-14,
-                    "[{i}][{j}] {} vs {}",
-                    f[i][j],
-                    want[i][j]
-                );
-            }
-        }
+        let want = Matrix2::new(
+            e * (cs + s / wd * sn),
+            e * sn / wd,
+            -e * w * w * sn / wd,
+            e * (cs - s / wd * sn),
+        );
+        assert!((f - want).amax() < 1e-14, "{f} vs {want}");
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! glideslope and its Serret–Frenet errors, the least any guidance step does).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
 use shipland_framework::harness::Harness;
 use shipland_framework::math;
 use shipland_framework::value::Value;
@@ -35,10 +36,10 @@ fn kinds(c: &mut Criterion) {
 
     // The path follower at 20 Hz on the glideslope, a new UAV fix every fourth step.
     let mut pf = Harness::new(&reg, "path_follower", "()", 20.0).unwrap();
-    let gl = glideslope_from_heading([-45.0, 0.0, 9.0], 0.0, 6f64.to_radians(), 400.0);
-    pf.set_input("p_t", Value::Vec3(gl.p_t)).unwrap();
-    pf.set_input("p0", Value::Vec3(gl.p0)).unwrap();
-    pf.set_input("tangent", Value::Vec3(gl.tangent)).unwrap();
+    let gl = glideslope_from_heading(Vector3::new(-45.0, 0.0, 9.0), 0.0, 6f64.to_radians(), 400.0);
+    pf.set_input("p_t", Value::Vec3(gl.p_t.into())).unwrap();
+    pf.set_input("p0", Value::Vec3(gl.p0.into())).unwrap();
+    pf.set_input("tangent", Value::Vec3(gl.tangent.into())).unwrap();
     pf.set_input("net_velocity", Value::Vec3([10.0, 0.0, 0.0])).unwrap();
     pf.set_input("glideslope_valid", Value::Bool(true)).unwrap();
     pf.set_input("v_c", Value::F64(20.0)).unwrap();
@@ -78,9 +79,13 @@ fn kinds(c: &mut Criterion) {
     g.bench_function("baseline: glideslope geometry + Serret-Frenet errors", |b| {
         b.iter(|| {
             psi += 1e-9;
-            let gl = glideslope_from_heading(black_box([-45.0, 0.0, 9.0]), psi, 0.1, 400.0);
+            let gl = glideslope_from_heading(black_box(Vector3::new(-45.0, 0.0, 9.0)), psi, 0.1, 400.0);
             let f = SerretFrenet::along(gl.tangent).unwrap();
-            f.errors(gl.p_t, black_box([-300.0, 1.0, 40.0]), [10.0, 0.0, -1.0], 20.0)
+            let (p, v) = (
+                black_box(Vector3::new(-300.0, 1.0, 40.0)),
+                Vector3::new(10.0, 0.0, -1.0),
+            );
+            f.errors(gl.p_t, p, v, 20.0)
         })
     });
     // Baseline of the transcendental part alone.

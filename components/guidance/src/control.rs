@@ -25,9 +25,9 @@
 //!   derivative gain of 1 that halves what vertical gusts get through the
 //!   autopilot (which holds an air-relative climb rate).
 
-use crate::geometry::{SerretFrenet, dot};
+use crate::geometry::SerretFrenet;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use shipland_framework::component::Vec3;
 
 /// Standard gravity, m/s² (CONVENTIONS.md).
 pub const G: f64 = 9.80665;
@@ -218,11 +218,19 @@ impl VerticalLaw {
     /// ė = Bᵀ w), the line's own climb rate `h_dot_line` [m/s] and the integral
     /// `integral` [m s], limited to ±`climb_rate_max_mps`; and the integral
     /// after `dt` s.
-    pub fn command(&self, f: &SerretFrenet, e: f64, w: Vec3, h_dot_line: f64, integral: f64, dt: f64) -> (f64, f64) {
+    pub fn command(
+        &self,
+        f: &SerretFrenet,
+        e: f64,
+        w: Vector3<f64>,
+        h_dot_line: f64,
+        integral: f64,
+        dt: f64,
+    ) -> (f64, f64) {
         let c_max = self.climb_rate_max_mps;
-        let b_z = f.b[2].max(0.5);
-        let c_ff = h_dot_line - (f.b[0] * w[0] + f.b[1] * w[1]) / b_z;
-        let e_dot = dot(f.b, w);
+        let b_z = f.b.z.max(0.5);
+        let c_ff = h_dot_line - f.b.xy().dot(&w.xy()) / b_z;
+        let e_dot = f.b.dot(&w);
         let c = c_ff - (self.k_p * e + self.k_i * integral + self.k_d * e_dot) / b_z;
         let clamped = c.clamp(-c_max, c_max);
         let winding = clamped != c && (-e) * (c - c_ff) > 0.0;
@@ -234,6 +242,7 @@ impl VerticalLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Matrix3;
     use shipland_framework::math;
 
     fn lateral() -> LateralLaw {
@@ -302,12 +311,6 @@ mod tests {
         assert_eq!((r, i), (-r_max, 3.0));
     }
 
-    /// det of a 3×3 matrix.
-    fn det3(m: [[f64; 3]; 3]) -> f64 {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    }
-
     /// Largest gap between ÿ = U r under the law (an ideal turn-rate loop,
     /// integrated with step `dt`) and the designed closed-loop response, over
     /// 60 s from y = 10 m at rest.
@@ -316,19 +319,14 @@ mod tests {
         let (w, z, a) = (0.3, 0.8, 0.05);
         let (s, wd) = (z * w, w * (1.0f64 - z * z).sqrt());
         // y(t) = A e^(−a t) + e^(−s t) (B cos ωd t + C sin ωd t), with y(0) = 10,
-        // ẏ(0) = 0 and ÿ(0) = U r(0) = −k_p · 10 (Cramer's rule).
-        let m = [[1.0, 1.0, 0.0], [-a, -s, wd], [a * a, s * s - wd * wd, -2.0 * s * wd]];
-        let rhs = [10.0, 0.0, -l.k_p * 10.0];
-        let d = det3(m);
-        let coef: Vec<f64> = (0..3)
-            .map(|j| {
-                let mut mj = m;
-                for i in 0..3 {
-                    mj[i][j] = rhs[i];
-                }
-                det3(mj) / d
-            })
-            .collect();
+        // ẏ(0) = 0 and ÿ(0) = U r(0) = −k_p · 10.
+        #[rustfmt::skip]
+        let m = Matrix3::new(
+            1.0, 1.0, 0.0,
+            -a, -s, wd,
+            a * a, s * s - wd * wd, -2.0 * s * wd,
+        );
+        let coef = m.lu().solve(&Vector3::new(10.0, 0.0, -l.k_p * 10.0)).unwrap();
         let design = |t: f64| {
             coef[0] * math::exp(-a * t)
                 + math::exp(-s * t) * (coef[1] * math::cos(wd * t) + coef[2] * math::sin(wd * t))
@@ -371,8 +369,8 @@ mod tests {
             climb_rate_max_mps: 5.0,
         });
         let (sg, cg) = math::sin_cos(6f64.to_radians());
-        let f = SerretFrenet::along([cg, 0.0, -sg]).unwrap();
-        let w = [10.0 * cg, 0.0, -10.0 * sg];
+        let f = SerretFrenet::along(Vector3::new(cg, 0.0, -sg)).unwrap();
+        let w = Vector3::new(10.0 * cg, 0.0, -10.0 * sg);
         let (c, _) = v.command(&f, 0.0, w, 0.0, 0.0, 0.05);
         assert!((c + 10.0 * sg).abs() < 1e-12, "c = {c}");
         // 2 m above: descend faster by k_p e / B_z.

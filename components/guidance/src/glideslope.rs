@@ -13,6 +13,7 @@
 
 use crate::estimation::{Track, TrackerParams};
 use crate::geometry::{self, Glideslope};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
@@ -72,7 +73,7 @@ struct GlideslopeState {
 #[derive(Clone, Copy, Debug)]
 struct Estimate {
     line: Glideslope,
-    velocity: Vec3,
+    velocity: Vector3<f64>,
     heading: f64,
     heading_sigma: f64,
 }
@@ -285,10 +286,11 @@ impl GlideslopeEstimator {
         } else {
             (psi_d, var_d)
         };
-        let line = geometry::glideslope_from_heading([c[0], c[1], height], heading, self.gamma_rad, self.length_m);
+        let line =
+            geometry::glideslope_from_heading(Vector3::new(c[0], c[1], height), heading, self.gamma_rad, self.length_m);
         Some(Estimate {
             line,
-            velocity: [v[0], v[1], 0.0],
+            velocity: Vector3::new(v[0], v[1], 0.0),
             heading,
             heading_sigma: math::sqrt(var),
         })
@@ -304,15 +306,15 @@ impl GlideslopeEstimator {
         // receivers share a measurement grid, as the shipped ones do).
         let t_m = at1.max(at2);
         let v = s.center.map_or([0.0; 2], |tr| tr.at(t_m).1);
-        let shift = |p: Vec3, at: f64| [p[0] + v[0] * (t_m - at), p[1] + v[1] * (t_m - at), p[2]];
+        let shift = |p: Vec3, at: f64| Vector3::new(p[0] + v[0] * (t_m - at), p[1] + v[1] * (t_m - at), p[2]);
         let (q1, q2) = (shift(p1, at1), shift(p2, at2));
-        let centre = [0.5 * (q1[0] + q2[0]), 0.5 * (q1[1] + q2[1])];
+        let centre = [0.5 * (q1.x + q2.x), 0.5 * (q1.y + q2.y)];
         match &mut s.center {
             Some(tr) => tr.measure(centre, t_m, &self.center_tuning),
             None => s.center = Some(Track::start(centre, t_m, &self.center_tuning)),
         }
         let psi = geometry::heading_from_diagonal(q1, q2);
-        let len = math::hypot(q2[0] - q1[0], q2[1] - q1[1]);
+        let len = math::hypot(q2.x - q1.x, q2.y - q1.y);
         s.diagonal = Some(match (s.diagonal, s.last_fix_s) {
             (Some((psi_f, len_f)), Some(last)) => {
                 let a = -math::expm1(-(t_m - last) / self.diagonal_tau_s);
@@ -333,11 +335,11 @@ impl Component for GlideslopeEstimator {
         ctx.set(o.v_c, self.speed_mps);
         match self.estimate(ctx.time_s()) {
             Some(e) => {
-                ctx.set(o.p_t, e.line.p_t);
-                ctx.set(o.n_hat, e.line.n_hat);
-                ctx.set(o.p0, e.line.p0);
-                ctx.set(o.tangent, e.line.tangent);
-                ctx.set(o.net_velocity, e.velocity);
+                ctx.set(o.p_t, e.line.p_t.into());
+                ctx.set(o.n_hat, e.line.n_hat.into());
+                ctx.set(o.p0, e.line.p0.into());
+                ctx.set(o.tangent, e.line.tangent.into());
+                ctx.set(o.net_velocity, e.velocity.into());
                 ctx.set(o.heading, e.heading);
                 ctx.set(o.heading_sigma, e.heading_sigma);
                 ctx.set(o.valid, e.heading_sigma <= self.valid_sigma_rad);
@@ -383,7 +385,7 @@ impl Component for GlideslopeEstimator {
 
 #[cfg(test)]
 mod tests {
-    use crate::geometry::{norm, sub};
+    use nalgebra::Vector3;
     use shipland_framework::harness::Harness;
     use shipland_framework::math;
     use shipland_framework::rng::RngStream;
@@ -429,7 +431,8 @@ mod tests {
         h.output_only().unwrap();
         let t = h.time().as_secs_f64();
         let p_t = vec3(&h, "p_t");
-        assert!(norm(sub(p_t, [v[0] * t, v[1] * t, 9.0])) < 1e-3, "p_t {p_t:?} at {t} s");
+        let want = Vector3::new(v[0] * t, v[1] * t, 9.0);
+        assert!((Vector3::from(p_t) - want).norm() < 1e-3, "p_t {p_t:?} at {t} s");
         assert!((h.f64("heading").unwrap() - psi).abs() < 1e-6);
         let nv = vec3(&h, "net_velocity");
         assert!((nv[0] - v[0]).abs() < 1e-5 && (nv[1] - v[1]).abs() < 1e-5 && nv[2] == 0.0);

@@ -15,7 +15,7 @@
 //!   the closest approach to the net's centre, and stores the sample.
 //! - `finish`, when no impact was seen, reports the miss.
 
-use crate::geometry::{cross, dot, norm, scale, sub};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use shipland_framework::check;
 use shipland_framework::component::{
@@ -48,7 +48,7 @@ pub struct NetImpactParams {
 struct Sample {
     t_s: f64,
     /// r = p_UAV − c [m], {U}.
-    r: Vec3,
+    r: Vector3<f64>,
     /// Signed distance to the net's plane, positive aft of it [m].
     plane: f64,
     /// Along the net's width from its centre, positive to starboard [m].
@@ -271,15 +271,15 @@ pub fn crossing(t0: f64, plane0: f64, at0: (f64, f64), t1: f64, plane1: f64, at1
 
 /// The least distance from the origin to the segment from `a` to `b`, and where
 /// on it (0 at `a`, 1 at `b`).
-fn closest_on_segment(a: Vec3, b: Vec3) -> (f64, f64) {
-    let d = sub(b, a);
-    let dd = dot(d, d);
+fn closest_on_segment(a: Vector3<f64>, b: Vector3<f64>) -> (f64, f64) {
+    let d = b - a;
+    let dd = d.norm_squared();
     let s = if dd > 0.0 {
-        (-dot(a, d) / dd).clamp(0.0, 1.0)
+        (-a.dot(&d) / dd).clamp(0.0, 1.0)
     } else {
         0.0
     };
-    (norm([a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]]), s)
+    ((a + d * s).norm(), s)
 }
 
 /// Whether a crossing at (`lateral`, `vertical`) \[m\] of a net `width` × `height`
@@ -296,34 +296,31 @@ impl NetImpact {
     /// This step's sample from the inputs.
     fn sample(&self, t_s: f64, inputs: &shipland_framework::component::Inputs<'_>) -> Result<Sample, StepError> {
         let i = &self.inputs;
-        let (p, c) = (inputs.input(i.position), inputs.input(i.net_center));
-        let (p1, p2, n) = (
-            inputs.input(i.net_p1),
-            inputs.input(i.net_p2),
-            inputs.input(i.net_normal),
-        );
-        let u = sub(p2, p1);
+        let input = |port: InputPort<Vec3>| Vector3::from(inputs.input(port));
+        let (p, c) = (input(i.position), input(i.net_center));
+        let (p1, p2, n) = (input(i.net_p1), input(i.net_p2), input(i.net_normal));
+        let u = p2 - p1;
         let (w, h) = (self.width, self.height);
         let want = math::sqrt(w * w + h * h);
-        if (norm(u) - want).abs() > 1e-6 * want || (norm(n) - 1.0).abs() > 1e-6 {
+        if (u.norm() - want).abs() > 1e-6 * want || (n.norm() - 1.0).abs() > 1e-6 {
             return Err(StepError(format!(
                 "the net's diagonal net_p2 − net_p1 is {:.6} m long and its normal {:.6}, but net_width_m {w} and \
                  net_height_m {h} give a diagonal of {want:.6} m and the normal must be a unit vector: set this \
                  block's net size to the ship's (ship.net.width_m, ship.net.height_m)",
-                norm(u),
-                norm(n)
+                u.norm(),
+                n.norm()
             )));
         }
-        let x = scale(-1.0, n);
-        let y = scale(1.0 / (w * w + h * h), sub(scale(w, u), scale(h, cross(x, u))));
-        let z = cross(x, y);
-        let r = sub(p, c);
+        let x = -n;
+        let y = (u * w - x.cross(&u) * h) * (w * w + h * h).recip();
+        let z = x.cross(&y);
+        let r = p - c;
         Ok(Sample {
             t_s,
             r,
-            plane: dot(n, r),
-            lateral: -dot(y, r),
-            vertical: dot(z, r),
+            plane: n.dot(&r),
+            lateral: -y.dot(&r),
+            vertical: z.dot(&r),
         })
     }
 
@@ -390,7 +387,7 @@ impl Component for NetImpact {
                 let (d, f) = closest_on_segment(prev.r, now.r);
                 (d, prev.t_s + f * (now.t_s - prev.t_s))
             }
-            None => (norm(now.r), now.t_s),
+            None => (now.r.norm(), now.t_s),
         };
         if s.closest.is_none_or(|(best, _)| d < best) {
             s.closest = Some((d, t));

@@ -15,9 +15,10 @@
 
 use crate::control::{CutRule, G, LateralDesign, LateralLaw, VerticalDesign, VerticalLaw};
 use crate::estimation::{CvFilter, TrackerParams};
-use crate::geometry::{SerretFrenet, dot, norm, sub};
+use crate::geometry::SerretFrenet;
 use crate::reference::{self, ReferencePoint};
 use crate::turn_tracker::{TurnRateModel, TurnTracker, WindModel};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{
     Builder, Component, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
@@ -101,7 +102,7 @@ struct FollowerState {
     /// 0 before guiding, 1 segment 1, 2 the glideslope.
     segment: i64,
     /// Where segment 1's straight line starts, relative to the net's centre [m].
-    start_relative: Option<Vec3>,
+    start_relative: Option<Vector3<f64>>,
     /// ∫ y dt [m s] and ∫ e dt [m s].
     lateral_integral: f64,
     vertical_integral: f64,
@@ -260,11 +261,11 @@ const MAX_TURN_HISTORY: usize = 1200;
 struct Target {
     frame: SerretFrenet,
     /// A point of the line, in the coordinates of `p`.
-    p_line: Vec3,
+    p_line: Vector3<f64>,
     /// The UAV's position, in the line's coordinates.
-    p: Vec3,
+    p: Vector3<f64>,
     /// The UAV's velocity relative to the line.
-    w: Vec3,
+    w: Vector3<f64>,
     /// The line's own climb rate (0 for lines attached to the stabilised net).
     h_dot_line: f64,
     airspeed: f64,
@@ -397,29 +398,30 @@ impl PathFollower {
         &self,
         t: f64,
         v_c: f64,
-        relative: (Vec3, Vec3),
-        r0: Vec3,
+        relative: (Vector3<f64>, Vector3<f64>),
+        r0: Vector3<f64>,
         plan: ReferencePoint,
-        uav: (Vec3, Vec3),
+        uav: (Vector3<f64>, Vector3<f64>),
     ) -> Option<Target> {
         if plan.valid {
-            let frame = SerretFrenet::along(plan.velocity)?;
+            let velocity = Vector3::from(plan.velocity);
+            let frame = SerretFrenet::along(velocity)?;
             let p_line = plan.position_at(t);
-            let lag = dot(frame.t, sub(p_line, uav.0));
+            let lag = frame.t.dot(&(p_line - uav.0));
             let k = &self.reference;
             let dv = (k.speed_gain_per_s * lag).clamp(-k.speed_correction_max_mps, k.speed_correction_max_mps);
             return Some(Target {
                 frame,
                 p_line,
                 p: uav.0,
-                w: sub(uav.1, plan.velocity),
-                h_dot_line: plan.velocity[2],
+                w: uav.1 - velocity,
+                h_dot_line: velocity.z,
                 airspeed: v_c + dv,
             });
         }
         let start = self.state.start_relative?;
         Some(Target {
-            frame: SerretFrenet::along(sub(r0, start))?,
+            frame: SerretFrenet::along(r0 - start)?,
             p_line: r0,
             p: relative.0,
             w: relative.1,
@@ -450,21 +452,22 @@ impl PathFollower {
                 "the glideslope's outputs are not finite: check the glideslope".into(),
             ));
         }
-        let Some(glide) = SerretFrenet::along(tangent) else {
+        let Some(glide) = SerretFrenet::along(tangent.into()) else {
             return Err(StepError(format!(
                 "the glideslope's tangent {tangent:?} has no horizontal direction: check the glideslope"
             )));
         };
+        let (p_t, p0, v_net) = (Vector3::from(p_t), Vector3::from(p0), Vector3::from(v_net));
         let (ph, vh) = track.at(t, &self.state.turns);
-        let uav_p = [ph[0], ph[1], alt.x[0]];
-        let uav_v = [vh[0], vh[1], alt.x[1]];
+        let uav_p = Vector3::new(ph[0], ph[1], alt.x[0]);
+        let uav_v = Vector3::new(vh[0], vh[1], alt.x[1]);
         // Relative to the net: the stabilised net has no vertical velocity.
-        let r = sub(uav_p, p_t);
-        let w = sub(uav_v, v_net);
-        let r0 = sub(p0, p_t);
-        let length = norm(r0);
+        let r = uav_p - p_t;
+        let w = uav_v - v_net;
+        let r0 = p0 - p_t;
+        let length = r0.norm();
         // s* ≥ 0: the nearest point on the glideslope has passed its top.
-        let captured = dot(glide.t, r) + length >= 0.0;
+        let captured = glide.t.dot(&r) + length >= 0.0;
         let s = &mut self.state;
         if s.segment == 0 {
             s.segment = 1;
@@ -486,7 +489,7 @@ impl PathFollower {
                 self.state.segment = 2;
                 Target {
                     frame: glide,
-                    p_line: [0.0; 3],
+                    p_line: Vector3::zeros(),
                     p: r,
                     w,
                     h_dot_line: 0.0,
@@ -496,7 +499,7 @@ impl PathFollower {
         };
         let f = target.frame;
         let mut errors = f.errors(target.p_line, target.p, target.w, v_c);
-        errors.v_e[0] = v_c - dot(f.t, uav_v);
+        errors.v_e.x = v_c - f.t.dot(&uav_v);
         let s = &mut self.state;
         let u = target.airspeed.max(1.0);
         let r_max = G * self.tan_phi_max / u;
@@ -513,8 +516,8 @@ impl PathFollower {
         );
         s.lateral_integral = lat_next;
         s.vertical_integral = vert_next;
-        let to_go = -dot(glide.t, r);
-        if s.segment == 2 && !s.cut && self.cut_rule.cuts(to_go, dot(glide.t, w)) {
+        let to_go = -glide.t.dot(&r);
+        if s.segment == 2 && !s.cut && self.cut_rule.cuts(to_go, glide.t.dot(&w)) {
             s.cut = true;
         }
         Ok(Some((
@@ -524,10 +527,10 @@ impl PathFollower {
                 airspeed: target.airspeed,
             },
             Diagnostics {
-                p_e: errors.p_e,
-                v_e: errors.v_e,
+                p_e: errors.p_e.into(),
+                v_e: errors.v_e.into(),
                 along_track_to_net: to_go,
-                relative_position: r,
+                relative_position: r.into(),
             },
         )))
     }

@@ -17,6 +17,7 @@
 //! | `time` | `f64` | `s` | instant of validity (simulation time) |
 //! | `valid` | `bool` | `1` | whether this is a plan to follow |
 
+use nalgebra::Vector3;
 use shipland_framework::component::Vec3;
 use shipland_framework::value::{Field, MessageType, Value, ValueType};
 use std::sync::Arc;
@@ -87,9 +88,8 @@ impl ReferencePoint {
     }
 
     /// The planned position at `t_s`, propagated with the planned velocity.
-    pub fn position_at(&self, t_s: f64) -> Vec3 {
-        let dt = t_s - self.time_s;
-        std::array::from_fn(|i| self.position[i] + self.velocity[i] * dt)
+    pub fn position_at(&self, t_s: f64) -> Vector3<f64> {
+        Vector3::from(self.position) + Vector3::from(self.velocity) * (t_s - self.time_s)
     }
 }
 
@@ -109,7 +109,7 @@ mod tests {
             unreachable!()
         };
         assert_eq!(ReferencePoint::from_fields(&fields), p);
-        assert_eq!(p.position_at(5.0), [11.0, 2.0, 2.5]);
+        assert_eq!(p.position_at(5.0), Vector3::new(11.0, 2.0, 2.5));
         // What an unconnected input of this type holds: its zero value.
         let Value::Message(zero) = ValueType::Message(message_type()).zero() else {
             unreachable!()

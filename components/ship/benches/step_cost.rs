@@ -10,10 +10,11 @@
 //! timings it prints the ratios, measured in the same run.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
 use shipland_framework::harness::Harness;
 use shipland_framework::registry::Kind;
 use shipland_framework::rng::RngStream;
-use shipland_ship::frame::Attitude;
+use shipland_ship::frame::attitude;
 use shipland_ship::net::NetGeometry;
 use shipland_ship::phasor::Phasors;
 use shipland_ship::rao::{EncounteredWave, Hull};
@@ -53,19 +54,18 @@ fn bare() -> (Vec<ResponseTerm>, NetGeometry, f64) {
 }
 
 /// The track, attitude and net of one step, from its motion.
-fn place(m: shipland_ship::response::Motion, net: &NetGeometry, u: f64, t: f64) -> [f64; 3] {
-    let cg = [u * t, 0.0, m.heave];
-    let att = Attitude::from_euler(m.roll, m.pitch, 0.0);
-    net.place(cg, &att).center
+fn place(m: shipland_ship::response::Motion, net: &NetGeometry, u: f64, t: f64) -> Vector3<f64> {
+    let cg = Vector3::new(u * t, 0.0, m.heave);
+    net.place(cg, &attitude(m.roll, m.pitch, 0.0)).center
 }
 
 /// One step of the closed form at time `t`.
-fn closed_form_step(terms: &[ResponseTerm], net: &NetGeometry, u: f64, t: f64) -> [f64; 3] {
+fn closed_form_step(terms: &[ResponseTerm], net: &NetGeometry, u: f64, t: f64) -> Vector3<f64> {
     place(motion_at(terms, t), net, u, t)
 }
 
 /// One step of the kind's algorithm: turn the phasors to step `n`.
-fn phasor_step(p: &mut Phasors, terms: &[ResponseTerm], net: &NetGeometry, u: f64, n: u64) -> [f64; 3] {
+fn phasor_step(p: &mut Phasors, terms: &[ResponseTerm], net: &NetGeometry, u: f64, n: u64) -> Vector3<f64> {
     p.seek(terms, n);
     place(p.motion(terms), net, u, n as f64 / RATE_HZ)
 }

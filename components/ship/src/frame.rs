@@ -11,97 +11,82 @@
 //! (yaw, then pitch, then roll, about the axes as they have turned). Rx(φ) turns
 //! port (+y) toward up, so the starboard side goes down; Ry(−θ) turns forward (+x)
 //! toward up, so the bow rises.
+//!
+//! The rotation is a `nalgebra::Rotation3` whose matrix is written out from
+//! `shipland_framework::math::sin_cos` (pure-Rust libm), not built by
+//! `Rotation3::from_euler_angles`: that one has another convention and calls the
+//! platform's sine and cosine, and records must not depend on the machine.
 
+use nalgebra::{Matrix3, Rotation3};
 use shipland_framework::math;
 
-/// A rotation {S} → {U}, as its matrix (rows are {U}'s axes).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Attitude {
-    m: [[f64; 3]; 3],
-}
-
-impl Attitude {
-    /// R(φ, θ, ψ) for `roll` φ, `pitch` θ, `yaw` ψ \[rad\] (module doc).
-    pub fn from_euler(roll: f64, pitch: f64, yaw: f64) -> Attitude {
-        let (sf, cf) = math::sin_cos(roll);
-        let (st, ct) = math::sin_cos(pitch);
-        let (sp, cp) = math::sin_cos(yaw);
-        // Rz(ψ) Ry(−θ) Rx(φ), multiplied out; Ry(−θ) = [[cθ, 0, −sθ], [0, 1, 0], [sθ, 0, cθ]].
-        Attitude {
-            m: [
-                [cp * ct, -sp * cf - cp * st * sf, sp * sf - cp * st * cf],
-                [sp * ct, cp * cf - sp * st * sf, -cp * sf - sp * st * cf],
-                [st, ct * sf, ct * cf],
-            ],
-        }
-    }
-
-    /// R v.
-    pub fn apply(&self, v: [f64; 3]) -> [f64; 3] {
-        let m = &self.m;
-        [
-            m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
-        ]
-    }
+/// R(φ, θ, ψ), the rotation {S} → {U}, for `roll` φ, `pitch` θ, `yaw` ψ \[rad\]
+/// (module doc).
+pub fn attitude(roll: f64, pitch: f64, yaw: f64) -> Rotation3<f64> {
+    let (sf, cf) = math::sin_cos(roll);
+    let (st, ct) = math::sin_cos(pitch);
+    let (sp, cp) = math::sin_cos(yaw);
+    // Rz(ψ) Ry(−θ) Rx(φ), multiplied out (row by row); Ry(−θ) = [[cθ, 0, −sθ], [0, 1, 0], [sθ, 0, cθ]].
+    #[rustfmt::skip]
+    let m = Matrix3::new(
+        cp * ct, -sp * cf - cp * st * sf, sp * sf - cp * st * cf,
+        sp * ct, cp * cf - sp * st * sf, -cp * sf - sp * st * cf,
+        st, ct * sf, ct * cf,
+    );
+    // Orthonormal with determinant +1 by construction (a product of three rotations).
+    Rotation3::from_matrix_unchecked(m)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
-    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
-        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15)
+    fn close(a: Vector3<f64>, b: Vector3<f64>) -> bool {
+        (a - b).amax() < 1e-15
+    }
+
+    /// A rotation by `angle` about the unit `axis`, written out from math::sin_cos.
+    fn about(axis: Vector3<f64>, angle: f64) -> Rotation3<f64> {
+        let (s, c) = math::sin_cos(angle);
+        let k = axis.cross_matrix();
+        Rotation3::from_matrix_unchecked(Matrix3::identity() + k * s + k * k * (1.0 - c))
     }
 
     #[test]
     fn each_angle_turns_the_way_the_conventions_say() {
         let r = 0.1f64;
         // Yaw: the bow of a ship on course ψ points along (cos ψ, sin ψ).
-        let yawed = Attitude::from_euler(0.0, 0.0, r);
-        assert!(close(yawed.apply([1.0, 0.0, 0.0]), [math::cos(r), math::sin(r), 0.0]));
+        let yawed = attitude(0.0, 0.0, r);
+        assert!(close(
+            yawed * Vector3::x(),
+            Vector3::new(math::cos(r), math::sin(r), 0.0)
+        ));
         // Pitch bow up: the bow point rises.
-        let pitched = Attitude::from_euler(0.0, r, 0.0).apply([1.0, 0.0, 0.0]);
-        assert!(pitched[2] > 0.0 && (pitched[2] - math::sin(r)).abs() < 1e-15);
+        let pitched = attitude(0.0, r, 0.0) * Vector3::x();
+        assert!(pitched.z > 0.0 && (pitched.z - math::sin(r)).abs() < 1e-15);
         // Roll starboard down: a point on the starboard side (−y) goes down.
-        let rolled = Attitude::from_euler(r, 0.0, 0.0).apply([0.0, -1.0, 0.0]);
-        assert!(rolled[2] < 0.0 && (rolled[2] + math::sin(r)).abs() < 1e-15);
+        let rolled = attitude(r, 0.0, 0.0) * -Vector3::y();
+        assert!(rolled.z < 0.0 && (rolled.z + math::sin(r)).abs() < 1e-15);
     }
 
     #[test]
     fn it_is_a_rotation_and_composes_in_yaw_pitch_roll_order() {
-        let a = Attitude::from_euler(0.3, -0.2, 2.0);
-        // Orthonormal: columns of unit length, mutually perpendicular, det +1.
-        let cols: Vec<[f64; 3]> = (0..3)
-            .map(|j| {
-                let mut e = [0.0; 3];
-                e[j] = 1.0;
-                a.apply(e)
-            })
-            .collect();
-        let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-        for i in 0..3 {
-            assert!((dot(cols[i], cols[i]) - 1.0).abs() < 1e-15);
-            for j in 0..i {
-                assert!(dot(cols[i], cols[j]).abs() < 1e-15);
-            }
-        }
-        let cross = [
-            cols[0][1] * cols[1][2] - cols[0][2] * cols[1][1],
-            cols[0][2] * cols[1][0] - cols[0][0] * cols[1][2],
-            cols[0][0] * cols[1][1] - cols[0][1] * cols[1][0],
-        ];
-        assert!(close(cross, cols[2]));
+        let a = attitude(0.3, -0.2, 2.0);
+        // Orthonormal: Rᵀ R = I, and right-handed: det R = +1.
+        let m = a.matrix();
+        assert!((m.transpose() * m - Matrix3::identity()).amax() < 1e-15);
+        assert!((m.determinant() - 1.0).abs() < 1e-15);
         // Rz(ψ) Ry(−θ) Rx(φ) applied one by one.
-        let v = [1.0, 2.0, 3.0];
-        let rx = Attitude::from_euler(0.3, 0.0, 0.0).apply(v);
-        let ry = Attitude::from_euler(0.0, -0.2, 0.0).apply(rx);
-        let rz = Attitude::from_euler(0.0, 0.0, 2.0).apply(ry);
-        let all = a.apply(v);
-        assert!(
-            all.iter().zip(rz).all(|(x, y)| (x - y).abs() < 1e-14),
-            "{all:?} vs {rz:?}"
-        );
+        let v = Vector3::new(1.0, 2.0, 3.0);
+        let rx = attitude(0.3, 0.0, 0.0) * v;
+        let ry = attitude(0.0, -0.2, 0.0) * rx;
+        let rz = attitude(0.0, 0.0, 2.0) * ry;
+        let all = a * v;
+        assert!((all - rz).amax() < 1e-14, "{all:?} vs {rz:?}");
+        // And each factor is the rotation about its axis: yaw about z, pitch bow up
+        // about −y (starboard), roll about x.
+        let composed = about(Vector3::z(), 2.0) * about(-Vector3::y(), -0.2) * about(Vector3::x(), 0.3);
+        assert!((composed.matrix() - m).amax() < 1e-15);
     }
 }

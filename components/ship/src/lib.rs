@@ -16,7 +16,6 @@
 //! as a component's `params_file`.
 
 #![forbid(unsafe_code)]
-pub mod complex;
 pub mod frame;
 pub mod net;
 pub mod phasor;

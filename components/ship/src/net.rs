@@ -21,7 +21,7 @@
 //! n̂ = ẑ × d̂ / ‖ẑ × d̂‖, d̂ = (p2 − p1)/‖p2 − p1‖, gives the same aft normal when the
 //! deck is level: ẑ × (0, W, H) = (−W, 0, 0) in {S}.
 
-use crate::frame::Attitude;
+use nalgebra::{Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Where the net is and how big it is.
@@ -49,49 +49,46 @@ pub struct NetParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NetGeometry {
     /// Lever arm of the centre \[m\].
-    pub center: [f64; 3],
+    pub center: Vector3<f64>,
     /// Lever arm of the lower starboard corner (DGPS antenna 1) \[m\].
-    pub p1: [f64; 3],
+    pub p1: Vector3<f64>,
     /// Lever arm of the upper port corner (DGPS antenna 2) \[m\].
-    pub p2: [f64; 3],
+    pub p2: Vector3<f64>,
 }
 
 /// The net's points in {U} at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NetPoints {
-    pub center: [f64; 3],
-    pub p1: [f64; 3],
-    pub p2: [f64; 3],
+    pub center: Vector3<f64>,
+    pub p1: Vector3<f64>,
+    pub p2: Vector3<f64>,
     /// Unit normal, aft.
-    pub normal: [f64; 3],
+    pub normal: Vector3<f64>,
 }
 
 /// The normal's direction in {S}: aft.
-pub const NORMAL_IN_SHIP_AXES: [f64; 3] = [-1.0, 0.0, 0.0];
+pub const NORMAL_IN_SHIP_AXES: Vector3<f64> = Vector3::new(-1.0, 0.0, 0.0);
 
 impl NetGeometry {
     /// The lever arms of a net within the ranges of the ship's schema.
     pub fn new(p: &NetParams) -> NetGeometry {
-        let center = [-p.aft_of_cg_m, 0.0, p.deck_above_cg_m + p.center_above_deck_m];
-        let (hw, hh) = (0.5 * p.width_m, 0.5 * p.height_m);
+        let center = Vector3::new(-p.aft_of_cg_m, 0.0, p.deck_above_cg_m + p.center_above_deck_m);
+        let half_diagonal = Vector3::new(0.0, 0.5 * p.width_m, 0.5 * p.height_m);
         NetGeometry {
             center,
-            p1: [center[0], -hw, center[2] - hh],
-            p2: [center[0], hw, center[2] + hh],
+            p1: center - half_diagonal,
+            p2: center + half_diagonal,
         }
     }
 
-    /// The points in {U} for the centre of gravity at `cg` and attitude `att`.
-    pub fn place(&self, cg: [f64; 3], att: &Attitude) -> NetPoints {
-        let at = |r: [f64; 3]| {
-            let v = att.apply(r);
-            [cg[0] + v[0], cg[1] + v[1], cg[2] + v[2]]
-        };
+    /// The points in {U} for the centre of gravity at `cg` and attitude `att`
+    /// ([`crate::frame::attitude`]).
+    pub fn place(&self, cg: Vector3<f64>, att: &Rotation3<f64>) -> NetPoints {
         NetPoints {
-            center: at(self.center),
-            p1: at(self.p1),
-            p2: at(self.p2),
-            normal: att.apply(NORMAL_IN_SHIP_AXES),
+            center: cg + att * self.center,
+            p1: cg + att * self.p1,
+            p2: cg + att * self.p2,
+            normal: att * NORMAL_IN_SHIP_AXES,
         }
     }
 }
@@ -99,6 +96,7 @@ impl NetGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::attitude;
 
     fn frigate_net() -> NetParams {
         NetParams {
@@ -113,36 +111,25 @@ mod tests {
     #[test]
     fn corners_sit_on_the_diagonal_around_the_centre() {
         let g = NetGeometry::new(&frigate_net());
-        assert_eq!(g.center, [-45.0, 0.0, 9.0]);
-        assert_eq!(g.p1, [-45.0, -3.0, 7.0]);
-        assert_eq!(g.p2, [-45.0, 3.0, 11.0]);
+        assert_eq!(g.center, Vector3::new(-45.0, 0.0, 9.0));
+        assert_eq!(g.p1, Vector3::new(-45.0, -3.0, 7.0));
+        assert_eq!(g.p2, Vector3::new(-45.0, 3.0, 11.0));
     }
 
     #[test]
     fn with_the_deck_level_the_paper_s_normal_is_ours() {
+        use shipland_framework::math;
         let g = NetGeometry::new(&frigate_net());
         let psi = 2.2f64;
-        let pts = g.place([100.0, -50.0, 0.0], &Attitude::from_euler(0.0, 0.0, psi));
-        let d = [pts.p2[0] - pts.p1[0], pts.p2[1] - pts.p1[1], pts.p2[2] - pts.p1[2]];
-        // ẑ × d = (−d_y, d_x, 0), normalised.
-        let n = [-d[1], d[0], 0.0];
-        let len = (n[0] * n[0] + n[1] * n[1]).sqrt();
-        let paper = [n[0] / len, n[1] / len, 0.0];
-        for i in 0..3 {
-            assert!(
-                (paper[i] - pts.normal[i]).abs() < 1e-15,
-                "{paper:?} vs {:?}",
-                pts.normal
-            );
-        }
+        let pts = g.place(Vector3::new(100.0, -50.0, 0.0), &attitude(0.0, 0.0, psi));
+        // n̂ = ẑ × d̂ / ‖ẑ × d̂‖.
+        let paper = Vector3::z().cross(&(pts.p2 - pts.p1)).normalize();
+        assert!((paper - pts.normal).amax() < 1e-15, "{paper:?} vs {:?}", pts.normal);
         // Aft: against the course (cos ψ, sin ψ).
-        let along =
-            pts.normal[0] * shipland_framework::math::cos(psi) + pts.normal[1] * shipland_framework::math::sin(psi);
-        assert!((along + 1.0).abs() < 1e-15);
+        let course = Vector3::new(math::cos(psi), math::sin(psi), 0.0);
+        assert!((pts.normal.dot(&course) + 1.0).abs() < 1e-15);
         // The centre is the corners' midpoint (the paper's p_t).
-        for i in 0..3 {
-            assert!((0.5 * (pts.p1[i] + pts.p2[i]) - pts.center[i]).abs() < 1e-12);
-        }
+        assert!(((pts.p1 + pts.p2) * 0.5 - pts.center).amax() < 1e-12);
     }
 
     #[test]

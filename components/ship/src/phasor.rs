@@ -3,9 +3,9 @@
 //!
 //! The closed form ([`crate::response::motion_at`]) costs one sine and cosine per
 //! component per step. Between steps each phasor only turns by the constant
-//! angle δ_j = ωe_j Δt, so here it is rotated instead — four products and two
-//! sums — and recomputed from the closed form at every anchor step, the
-//! multiples of [`ANCHOR_STEPS`]:
+//! angle δ_j = ωe_j Δt, so here it is rotated instead — one complex product
+//! (`num_complex::Complex64`: four real products and two sums) — and recomputed
+//! from the closed form at every anchor step, the multiples of [`ANCHOR_STEPS`]:
 //!
 //! ```text
 //! step n = a + m, a = ANCHOR_STEPS · ⌊n / ANCHOR_STEPS⌋:
@@ -18,6 +18,7 @@
 //! them a phasor is within ~10⁻¹³ of the closed form (a test pins ≤ 10⁻¹²).
 
 use crate::response::{Motion, ResponseTerm};
+use num_complex::Complex64;
 use shipland_framework::math;
 use shipland_framework::time::Time;
 
@@ -28,10 +29,10 @@ pub const ANCHOR_STEPS: u64 = 1000;
 #[derive(Clone, Debug)]
 pub struct Phasors {
     period_ns: u64,
-    /// cos δ_j, sin δ_j: one step's turn.
-    turn: Vec<(f64, f64)>,
-    /// cos θ_j, sin θ_j at `at_step`.
-    now: Vec<(f64, f64)>,
+    /// e^{iδ_j}: one step's turn.
+    turn: Vec<Complex64>,
+    /// e^{iθ_j} at `at_step`.
+    now: Vec<Complex64>,
     /// The step `now` holds, if any.
     at_step: Option<u64>,
 }
@@ -44,13 +45,13 @@ impl Phasors {
             .iter()
             .map(|t| {
                 let (s, c) = math::sin_cos(t.omega_e * dt);
-                (c, s)
+                Complex64::new(c, s)
             })
             .collect();
         Phasors {
             period_ns,
             turn,
-            now: vec![(1.0, 0.0); terms.len()],
+            now: vec![Complex64::ONE; terms.len()],
             at_step: None,
         }
     }
@@ -73,14 +74,14 @@ impl Phasors {
                 let t = Time(anchor.saturating_mul(self.period_ns)).as_secs_f64();
                 for (p, term) in self.now.iter_mut().zip(terms) {
                     let (s, c) = math::sin_cos(term.omega_e * t + term.phase_rad);
-                    *p = (c, s);
+                    *p = Complex64::new(c, s);
                 }
                 anchor
             }
         };
         for _ in from..n {
-            for (p, &(tc, ts)) in self.now.iter_mut().zip(&self.turn) {
-                *p = (p.0 * tc - p.1 * ts, p.1 * tc + p.0 * ts);
+            for (p, &turn) in self.now.iter_mut().zip(&self.turn) {
+                *p *= turn;
             }
         }
         self.at_step = Some(n);
@@ -89,12 +90,8 @@ impl Phasors {
     /// The motion at the current step (as [`crate::response::motion_at`] sums it).
     pub fn motion(&self, terms: &[ResponseTerm]) -> Motion {
         let mut m = Motion::default();
-        for (term, &(c, s)) in terms.iter().zip(&self.now) {
-            m.wave_elevation += term.amplitude_m * c;
-            m.heave += term.heave.re * c - term.heave.im * s;
-            m.heave_rate -= term.omega_e * (term.heave.im * c + term.heave.re * s);
-            m.roll += term.roll.re * c - term.roll.im * s;
-            m.pitch += term.pitch.re * c - term.pitch.im * s;
+        for (term, &phasor) in terms.iter().zip(&self.now) {
+            m.add_wave(term, phasor);
         }
         m
     }

@@ -61,7 +61,7 @@
 //! overstated near resonance, most in quartering seas where the encounter
 //! frequency falls onto ωφ. GM does not enter: the roll period already holds it.
 
-use crate::complex::Complex;
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use shipland_framework::math;
 
@@ -138,11 +138,11 @@ impl EncounteredWave {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Raos {
     /// Heave \[m/m\].
-    pub heave: Complex,
+    pub heave: Complex64,
     /// Roll, starboard down \[rad/m\].
-    pub roll: Complex,
+    pub roll: Complex64,
     /// Pitch, bow up \[rad/m\].
-    pub pitch: Complex,
+    pub pitch: Complex64,
 }
 
 /// A hull ready to respond (see the module doc for the equations).
@@ -181,17 +181,19 @@ impl Hull {
         } else {
             (0.0, 0.0)
         };
-        let num = Complex::new(1.0 - k * t, d_over_abs_alpha);
-        let den = Complex::new(1.0 - 2.0 * k * t * a2, if alpha < 0.0 { -d } else { d });
+        let num = Complex64::new(1.0 - k * t, d_over_abs_alpha);
+        let den = Complex64::new(1.0 - 2.0 * k * t * a2, if alpha < 0.0 { -d } else { d });
+        // num-complex divides by the textbook formula, as this needs: the
+        // denominators of frequency responses are far from overflow.
         let q = num / den;
         let kx_abs = w.k_x.abs();
         let kappa = math::exp(-kx_abs * t);
         let sigma = 0.5 * kx_abs * l;
         let heave = q.scale(kappa * sinc(sigma));
-        let pitch = (Complex::I * q).scale(-w.k_x * kappa * pitch_average(sigma));
+        let pitch = (Complex64::I * q).scale(-w.k_x * kappa * pitch_average(sigma));
         let lambda = w.omega_e / self.omega_roll;
-        let roll_dyn = Complex::new(1.0 - lambda * lambda, 2.0 * self.p.roll_damping_ratio * lambda);
-        let slope = Complex::new(0.0, -w.k_y * sinc(0.5 * w.k_y * b));
+        let roll_dyn = Complex64::new(1.0 - lambda * lambda, 2.0 * self.p.roll_damping_ratio * lambda);
+        let slope = Complex64::new(0.0, -w.k_y * sinc(0.5 * w.k_y * b));
         Raos {
             heave,
             roll: slope / roll_dyn,
@@ -266,7 +268,7 @@ mod tests {
         for from_deg in [0.0f64, 45.0, 90.0, 135.0] {
             let w = EncounteredWave::new(omega, from_deg.to_radians(), 0.0);
             let r = hull.raos(&w);
-            assert!((r.heave.abs() - 1.0).abs() < 0.02, "{from_deg}: heave {:?}", r.heave);
+            assert!((r.heave.norm() - 1.0).abs() < 0.02, "{from_deg}: heave {:?}", r.heave);
             // Pitch bow up = ∂ζ/∂x at the CG: finite difference of the wave over ±1 m.
             for theta in [0.3, 1.9, 4.0] {
                 let slope_x = (elevation(&w, theta, 1.0, 0.0) - elevation(&w, theta, -1.0, 0.0)) / 2.0;
@@ -280,7 +282,7 @@ mod tests {
                 // slope, up to the beam average (k_y B/2)²/6 ≈ 10⁻⁴.
                 let slope_y = (elevation(&w, theta, 0.0, 1.0) - elevation(&w, theta, 0.0, -1.0)) / 2.0;
                 let lambda = w.omega_e / (math::TAU / 9.0);
-                let excitation = r.roll * Complex::new(1.0 - lambda * lambda, 0.2 * lambda);
+                let excitation = r.roll * Complex64::new(1.0 - lambda * lambda, 0.2 * lambda);
                 let roll = excitation.re * math::cos(theta) - excitation.im * math::sin(theta);
                 assert!((roll - slope_y).abs() < 1e-3 * w.k, "{from_deg}: {roll} vs {slope_y}");
             }
@@ -295,11 +297,15 @@ mod tests {
         let r = hull.raos(&w);
         // |H_φ| = k sinc(kB/2) / (2ζ) exactly at Λ = 1, a quarter period behind the slope.
         let want = w.k * sinc(0.5 * w.k * 13.7) / 0.2;
-        assert!((r.roll.abs() / want - 1.0).abs() < 1e-12, "{} vs {want}", r.roll.abs());
+        assert!(
+            (r.roll.norm() / want - 1.0).abs() < 1e-12,
+            "{} vs {want}",
+            r.roll.norm()
+        );
         // A head sea does not roll a symmetric ship, a beam sea does not pitch it.
         let head = hull.raos(&EncounteredWave::new(omega, 0.0, 10.0));
-        assert!(head.roll.abs() < 1e-18);
-        assert!(r.pitch.abs() < 1e-15 * w.k);
+        assert!(head.roll.norm() < 1e-18);
+        assert!(r.pitch.norm() < 1e-15 * w.k);
     }
 
     #[test]
@@ -315,7 +321,7 @@ mod tests {
             let h = hull
                 .raos(&EncounteredWave::new(omega, math::FRAC_PI_2, 0.0))
                 .heave
-                .abs();
+                .norm();
             if h > best {
                 (best, best_w) = (h, omega);
             }
@@ -333,9 +339,9 @@ mod tests {
         let k = 2.0 * math::TAU / 124.0;
         let omega = (k * G).sqrt();
         let r = hull.raos(&EncounteredWave::new(omega, 0.0, 0.0));
-        assert!(r.heave.abs() < 1e-12, "{:?}", r.heave);
+        assert!(r.heave.norm() < 1e-12, "{:?}", r.heave);
         // The pitch gain falls well below the slope k there too (|3(sin σ − σ cos σ)/σ³| = 3/σ² ≈ 0.076).
-        assert!(r.pitch.abs() < 0.1 * k);
+        assert!(r.pitch.norm() < 0.1 * k);
     }
 
     #[test]
@@ -369,7 +375,10 @@ mod tests {
         };
         let (a, b) = (hull.raos(&over), hull.raos(&mirrored));
         for (x, y) in [(a.heave, b.heave), (a.pitch, b.pitch), (a.roll, b.roll)] {
-            assert!((x.abs() - y.abs()).abs() <= 1e-15 * (1.0 + x.abs()), "{x:?} vs {y:?}");
+            assert!(
+                (x.norm() - y.norm()).abs() <= 1e-15 * (1.0 + x.norm()),
+                "{x:?} vs {y:?}"
+            );
         }
         // A quartering sea rolls the ship: the same check with k_y ≠ 0.
         let quarter = EncounteredWave::new(1.5, 2.4, 10.0);
@@ -382,7 +391,7 @@ mod tests {
         };
         let (ra, rb) = (hull.raos(&quarter).roll, hull.raos(&m).roll);
         assert!(
-            ra.abs() > 0.0 && (ra - rb.conj()).abs() <= 1e-15 * ra.abs(),
+            ra.norm() > 0.0 && (ra - rb.conj()).norm() <= 1e-15 * ra.norm(),
             "{ra:?} vs {rb:?}"
         );
     }

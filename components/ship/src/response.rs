@@ -32,10 +32,10 @@
 //! The wave elevation's m2 is not given: for the Pierson–Moskowitz tail
 //! (S ∝ ω⁻⁵) met at speed in head seas, ωe² S ∝ ω⁻¹ and m2 grows with the cut-off.
 
-use crate::complex::Complex;
 use crate::quadrature::integrate_log;
 use crate::rao::{EncounteredWave, Hull};
 use crate::spectrum::{INTEGRATION_PANELS, WaveSpectrum};
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use shipland_framework::math;
 
@@ -49,11 +49,11 @@ pub struct ResponseTerm {
     /// a_j \[m\].
     pub amplitude_m: f64,
     /// a_j H_z \[m\].
-    pub heave: Complex,
+    pub heave: Complex64,
     /// a_j H_φ \[rad\].
-    pub roll: Complex,
+    pub roll: Complex64,
     /// a_j H_θ \[rad\].
-    pub pitch: Complex,
+    pub pitch: Complex64,
 }
 
 impl ResponseTerm {
@@ -85,16 +85,26 @@ pub struct Motion {
     pub pitch: f64,
 }
 
+impl Motion {
+    /// Adds the contribution of `term` with its phasor e^{iθ} = `phasor` (module
+    /// doc): Re(a e^{iθ}), Re(a H e^{iθ}), and the rate Re(i ωe a H e^{iθ}) =
+    /// −ωe Im(a H e^{iθ}).
+    pub(crate) fn add_wave(&mut self, term: &ResponseTerm, phasor: Complex64) {
+        let heave = term.heave * phasor;
+        self.wave_elevation += term.amplitude_m * phasor.re;
+        self.heave += heave.re;
+        self.heave_rate -= term.omega_e * heave.im;
+        self.roll += (term.roll * phasor).re;
+        self.pitch += (term.pitch * phasor).re;
+    }
+}
+
 /// Sums `terms` at `t_s` (module doc). An empty sum (calm water) is exactly 0.
 pub fn motion_at(terms: &[ResponseTerm], t_s: f64) -> Motion {
     let mut m = Motion::default();
     for term in terms {
         let (s, c) = math::sin_cos(term.omega_e * t_s + term.phase_rad);
-        m.wave_elevation += term.amplitude_m * c;
-        m.heave += term.heave.re * c - term.heave.im * s;
-        m.heave_rate -= term.omega_e * (term.heave.im * c + term.heave.re * s);
-        m.roll += term.roll.re * c - term.roll.im * s;
-        m.pitch += term.pitch.re * c - term.pitch.im * s;
+        m.add_wave(term, Complex64::new(c, s));
     }
     m
 }
@@ -147,7 +157,7 @@ pub fn response_moments(spectrum: &WaveSpectrum, hull: &Hull, wave_from_rad: f64
         return ResponseMoments::default();
     }
     let (lo, hi) = spectrum.integration_band();
-    let moments = |pick: fn(&crate::rao::Raos) -> Complex| {
+    let moments = |pick: fn(&crate::rao::Raos) -> Complex64| {
         let m0 = integrate_log(lo, hi, INTEGRATION_PANELS, |omega| {
             let w = EncounteredWave::new(omega, wave_from_rad, speed_m_s);
             pick(&hull.raos(&w)).norm_sqr() * spectrum.density(omega)

@@ -8,12 +8,13 @@
 //! integrated); `update` advances the ship's clock by one period. The saved state
 //! is that clock and the stream's position.
 
-use crate::frame::Attitude;
+use crate::frame::attitude;
 use crate::net::{NetGeometry, NetParams};
 use crate::phasor::Phasors;
 use crate::rao::{EncounteredWave, Hull, HullParams};
 use crate::response::{ResponseMoments, ResponseTerm, response_moments};
 use crate::seaway::{SeaParams, Seaway};
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
@@ -172,9 +173,9 @@ pub struct Ship {
     /// The ship's period \[ns\].
     period_ns: u64,
     /// (x0, y0) \[m\].
-    origin: [f64; 2],
+    origin: Vector2<f64>,
     /// U (cos ψ, sin ψ) \[m/s\].
-    ground_velocity: [f64; 2],
+    ground_velocity: Vector2<f64>,
     /// ψ wrapped to (−π, π] \[rad\].
     yaw: f64,
     terms: Vec<ResponseTerm>,
@@ -266,8 +267,8 @@ impl Kind for Ship {
         };
         Ok(Box::new(Ship {
             period_ns: b.rate().period_ns(),
-            origin: p.initial_position_m,
-            ground_velocity: [p.speed_m_s * c, p.speed_m_s * s],
+            origin: p.initial_position_m.into(),
+            ground_velocity: Vector2::new(p.speed_m_s * c, p.speed_m_s * s),
             yaw: math::wrap_pi(psi),
             phasors: Phasors::new(&terms, b.rate().period_ns()),
             terms,
@@ -290,27 +291,23 @@ impl Component for Ship {
         let t = self.time_s();
         self.phasors.seek(&self.terms, self.state.step);
         let m = self.phasors.motion(&self.terms);
-        let position = [
-            self.origin[0] + self.ground_velocity[0] * t,
-            self.origin[1] + self.ground_velocity[1] * t,
-            m.heave,
-        ];
-        let att = Attitude::from_euler(m.roll, m.pitch, self.yaw);
-        let net = self.net.place(position, &att);
+        let track = self.origin + self.ground_velocity * t;
+        let position = Vector3::new(track.x, track.y, m.heave);
+        let net = self.net.place(position, &attitude(m.roll, m.pitch, self.yaw));
         let ports = &self.ports;
-        ctx.set(ports.position, position);
+        ctx.set(ports.position, position.into());
         ctx.set(
             ports.velocity,
-            [self.ground_velocity[0], self.ground_velocity[1], m.heave_rate],
+            [self.ground_velocity.x, self.ground_velocity.y, m.heave_rate],
         );
         ctx.set(ports.euler, [m.roll, m.pitch, self.yaw]);
         ctx.set(ports.heave, m.heave);
         ctx.set(ports.wave_elevation, m.wave_elevation);
-        ctx.set(ports.net_p1, net.p1);
-        ctx.set(ports.net_p2, net.p2);
-        ctx.set(ports.net_center, net.center);
-        ctx.set(ports.net_normal, net.normal);
-        ctx.set(ports.net_altitude, net.center[2]);
+        ctx.set(ports.net_p1, net.p1.into());
+        ctx.set(ports.net_p2, net.p2.into());
+        ctx.set(ports.net_center, net.center.into());
+        ctx.set(ports.net_normal, net.normal.into());
+        ctx.set(ports.net_altitude, net.center.z);
         Ok(())
     }
 

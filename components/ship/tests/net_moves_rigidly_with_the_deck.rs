@@ -7,23 +7,19 @@
 
 mod common;
 use common::*;
+use nalgebra::Vector3;
 use shipland_framework::math;
-use shipland_ship::frame::Attitude;
+use shipland_ship::frame::attitude;
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
+/// Output `name` as a vector.
+fn vector(h: &shipland_framework::harness::Harness, name: &str) -> Vector3<f64> {
+    vec3(h, name).into()
 }
 
 /// Lever arms of the frigate's net in ship axes (x forward, y port, z up).
-const CENTER: [f64; 3] = [-45.0, 0.0, 9.0];
-const P1: [f64; 3] = [-45.0, -3.0, 7.0];
-const P2: [f64; 3] = [-45.0, 3.0, 11.0];
+const CENTER: Vector3<f64> = Vector3::new(-45.0, 0.0, 9.0);
+const P1: Vector3<f64> = Vector3::new(-45.0, -3.0, 7.0);
+const P2: Vector3<f64> = Vector3::new(-45.0, 3.0, 11.0);
 
 #[test]
 fn the_corners_are_the_deck_s_points_at_every_step() {
@@ -38,37 +34,32 @@ fn the_corners_are_the_deck_s_points_at_every_step() {
     let (mut max_roll, mut max_pitch) = (0.0f64, 0.0f64);
     for _ in 0..12_000 {
         h.step().unwrap();
-        let p = vec3(&h, "position");
+        let p = vector(&h, "position");
         let e = vec3(&h, "euler");
         (max_roll, max_pitch) = (max_roll.max(e[0].abs()), max_pitch.max(e[1].abs()));
-        let att = Attitude::from_euler(e[0], e[1], e[2]);
-        let at = |r: [f64; 3]| {
-            let v = att.apply(r);
-            [p[0] + v[0], p[1] + v[1], p[2] + v[2]]
-        };
+        let att = attitude(e[0], e[1], e[2]);
+        let at = |r: Vector3<f64>| p + att * r;
         let (p1, p2, c, n) = (
-            vec3(&h, "net_p1"),
-            vec3(&h, "net_p2"),
-            vec3(&h, "net_center"),
-            vec3(&h, "net_normal"),
+            vector(&h, "net_p1"),
+            vector(&h, "net_p2"),
+            vector(&h, "net_center"),
+            vector(&h, "net_normal"),
         );
         // Same operations as the kind: equal to the last bit.
         assert_eq!(p1, at(P1));
         assert_eq!(p2, at(P2));
         assert_eq!(c, at(CENTER));
-        assert_eq!(scalar(&h, "net_altitude"), c[2]);
+        assert_eq!(scalar(&h, "net_altitude"), c.z);
         // Rigid: the diagonal keeps its length. Rotation rounds to a few ε per
         // component of |r| ≤ 12 m, and p ≈ 3 km adds ε·3000 to each coordinate.
-        let d = sub(p2, p1);
-        assert!((norm(d) - diagonal).abs() < 1e-11, "‖p2 − p1‖ = {}", norm(d));
-        for i in 0..3 {
-            assert!((0.5 * (p1[i] + p2[i]) - c[i]).abs() < 1e-11);
-        }
+        let d = p2 - p1;
+        assert!((d.norm() - diagonal).abs() < 1e-11, "‖p2 − p1‖ = {}", d.norm());
+        assert!(((p1 + p2) * 0.5 - c).amax() < 1e-11);
         // The normal: unit, perpendicular to the diagonal and to the net's plane.
-        assert!((norm(n) - 1.0).abs() < 1e-15);
-        assert!(dot(n, d).abs() < 1e-11, "n · d = {}", dot(n, d));
-        let up_edge = att.apply([0.0, 0.0, 1.0]);
-        assert!(dot(n, up_edge).abs() < 1e-15);
+        assert!((n.norm() - 1.0).abs() < 1e-15);
+        assert!(n.dot(&d).abs() < 1e-11, "n · d = {}", n.dot(&d));
+        let up_edge = att * Vector3::z();
+        assert!(n.dot(&up_edge).abs() < 1e-15);
     }
     // The record did move the deck (σφ ≈ 0.55°, σθ ≈ 0.32° in this sea, so a
     // 10-minute record's largest values are ≈ 3σ).
@@ -85,13 +76,11 @@ fn the_normal_points_aft_when_the_ship_is_level() {
     let mut h = ship("(course_deg: -60.0)", 10.0, 0);
     for _ in 0..10 {
         h.step().unwrap();
-        let (p1, p2, n) = (vec3(&h, "net_p1"), vec3(&h, "net_p2"), vec3(&h, "net_normal"));
-        let d = sub(p2, p1);
-        let cross = [-d[1], d[0], 0.0];
-        let paper = [cross[0] / norm(cross), cross[1] / norm(cross), 0.0];
-        assert!(norm(sub(paper, n)) < 1e-15, "{paper:?} vs {n:?}");
-        let course = [math::cos(-60f64.to_radians()), math::sin(-60f64.to_radians()), 0.0];
-        assert!((dot(n, course) + 1.0).abs() < 1e-15);
+        let (p1, p2, n) = (vector(&h, "net_p1"), vector(&h, "net_p2"), vector(&h, "net_normal"));
+        let paper = Vector3::z().cross(&(p2 - p1)).normalize();
+        assert!((paper - n).norm() < 1e-15, "{paper:?} vs {n:?}");
+        let course = Vector3::new(math::cos(-60f64.to_radians()), math::sin(-60f64.to_radians()), 0.0);
+        assert!((n.dot(&course) + 1.0).abs() < 1e-15);
     }
 }
 

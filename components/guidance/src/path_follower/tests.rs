@@ -6,10 +6,10 @@
 //! receivers do; its barometer is exact. So whatever error is left is the
 //! guidance's own.
 
-use crate::geometry::{self, dot, sub};
+use crate::geometry;
 use crate::net_impact::crossing;
 use crate::reference::ReferencePoint;
-use shipland_framework::component::Vec3;
+use nalgebra::Vector3;
 use shipland_framework::harness::Harness;
 use shipland_framework::math;
 use shipland_framework::value::Value;
@@ -18,27 +18,28 @@ use shipland_framework::value::Value;
 struct Sim {
     h: Harness,
     /// The net's centre at t = 0 and its velocity (heading East).
-    net0: Vec3,
+    net0: Vector3<f64>,
     net_v: f64,
     /// UAV: position, heading, turn rate, climb rate; airspeed; wind.
-    p: Vec3,
+    p: Vector3<f64>,
     mu: f64,
     r: f64,
     h_dot: f64,
     airspeed: f64,
     wind: [f64; 2],
     /// Positions every 1 ms (for the fixes' instants of validity).
-    history: Vec<Vec3>,
+    history: Vec<Vector3<f64>>,
     plan: Option<ReferencePoint>,
 }
 
 const SUB: f64 = 0.001;
 
 impl Sim {
-    fn new(params: &str, p: Vec3, mu_deg: f64, net_v: f64, wind: [f64; 2]) -> Sim {
+    fn new(params: &str, p: [f64; 3], mu_deg: f64, net_v: f64, wind: [f64; 2]) -> Sim {
+        let p = Vector3::from(p);
         Sim {
             h: Harness::new(&crate::registry(), "path_follower", params, 20.0).unwrap(),
-            net0: [-45.0, 0.0, 9.0],
+            net0: Vector3::new(-45.0, 0.0, 9.0),
             net_v,
             p,
             mu: mu_deg.to_radians(),
@@ -55,8 +56,8 @@ impl Sim {
         self.h.time().as_secs_f64()
     }
 
-    fn net(&self, t: f64) -> Vec3 {
-        [self.net0[0] + self.net_v * t, self.net0[1], self.net0[2]]
+    fn net(&self, t: f64) -> Vector3<f64> {
+        self.net0 + Vector3::x() * (self.net_v * t)
     }
 
     /// One 50 ms step: inputs as of now, the path follower's step, then the UAV
@@ -65,9 +66,9 @@ impl Sim {
         let t = self.t();
         let g = geometry::glideslope_from_heading(self.net(t), 0.0, 6f64.to_radians(), 400.0);
         let h = &mut self.h;
-        h.set_input("p_t", Value::Vec3(g.p_t)).unwrap();
-        h.set_input("p0", Value::Vec3(g.p0)).unwrap();
-        h.set_input("tangent", Value::Vec3(g.tangent)).unwrap();
+        h.set_input("p_t", Value::Vec3(g.p_t.into())).unwrap();
+        h.set_input("p0", Value::Vec3(g.p0.into())).unwrap();
+        h.set_input("tangent", Value::Vec3(g.tangent.into())).unwrap();
         h.set_input("net_velocity", Value::Vec3([self.net_v, 0.0, 0.0]))
             .unwrap();
         h.set_input("glideslope_valid", Value::Bool(true)).unwrap();
@@ -75,11 +76,11 @@ impl Sim {
         let t_m = ((t - 0.12 + 1e-9) / 0.2).floor() * 0.2;
         if t_m >= 0.0 {
             let fix = self.history[(t_m / SUB).round() as usize];
-            h.set_input("gps_position", Value::Vec3(fix)).unwrap();
+            h.set_input("gps_position", Value::Vec3(fix.into())).unwrap();
             h.set_input("gps_valid", Value::Bool(true)).unwrap();
             h.set_input("gps_measured_at", Value::F64(t_m)).unwrap();
         }
-        h.set_input("baro_altitude", Value::F64(self.p[2])).unwrap();
+        h.set_input("baro_altitude", Value::F64(self.p.z)).unwrap();
         if let Some(plan) = self.plan {
             h.set_input("reference", plan.to_value()).unwrap();
         }
@@ -95,11 +96,12 @@ impl Sim {
             let mid = self.mu + 0.5 * SUB * self.r;
             self.mu += SUB * self.r;
             let v = self.airspeed;
-            self.p = [
-                self.p[0] + SUB * (v * math::cos(mid) + self.wind[0]),
-                self.p[1] + SUB * (v * math::sin(mid) + self.wind[1]),
-                self.p[2] + SUB * self.h_dot,
-            ];
+            let velocity = Vector3::new(
+                v * math::cos(mid) + self.wind[0],
+                v * math::sin(mid) + self.wind[1],
+                self.h_dot,
+            );
+            self.p += velocity * SUB;
             self.history.push(self.p);
         }
     }
@@ -115,8 +117,8 @@ impl Sim {
         }
     }
 
-    fn relative(&self) -> Vec3 {
-        sub(self.p, self.net(self.t()))
+    fn relative(&self) -> Vector3<f64> {
+        self.p - self.net(self.t())
     }
 
     /// Flies until the UAV crosses the net's plane (x of the net, the net facing
@@ -128,7 +130,7 @@ impl Sim {
             self.step();
             let (t1, r1) = (self.t(), self.relative());
             // Net axes: normal −x (aft), starboard −y, up z.
-            if let Some(c) = crossing(t0, -r0[0], (-r0[1], r0[2]), t1, -r1[0], (-r1[1], r1[2])) {
+            if let Some(c) = crossing(t0, -r0.x, (-r0.y, r0.z), t1, -r1.x, (-r1.y, r1.z)) {
                 return (c.lateral_m, c.vertical_m);
             }
         }
@@ -179,8 +181,8 @@ fn the_segment_changes_at_capture_and_the_latency_is_compensated() {
     // is the truth to within 1 cm horizontally, where ignoring the fixes'
     // 0.12–0.32 s age would put it 2.4–6.4 m behind at 20 m/s.
     let mut sim = Sim::new("()", [-45.0 - 692.82, -100.0, 109.0], 0.0, 10.0, [0.0, 0.0]);
-    let g = geometry::glideslope_from_heading([0.0; 3], 0.0, 6f64.to_radians(), 400.0);
-    let s_star = |r: Vec3| dot(g.tangent, r) + 400.0;
+    let g = geometry::glideslope_from_heading(Vector3::zeros(), 0.0, 6f64.to_radians(), 400.0);
+    let s_star = |r: Vector3<f64>| g.tangent.dot(&r) + 400.0;
     // The true relative positions at the last two steps' starts: what the
     // outputs of this step were computed from is the previous one.
     let (mut older, mut previous) = (sim.relative(), sim.relative());
@@ -199,10 +201,10 @@ fn the_segment_changes_at_capture_and_the_latency_is_compensated() {
             );
         }
         if sim.t() > 30.0 {
-            let est = crate::vec3(&sim.h, "relative_position").unwrap();
-            let e = sub(est, previous);
-            worst_h = worst_h.max(math::hypot(e[0], e[1]));
-            worst_v = worst_v.max(e[2].abs());
+            let est = Vector3::from(crate::vec3(&sim.h, "relative_position").unwrap());
+            let e = est - previous;
+            worst_h = worst_h.max(math::hypot(e.x, e.y));
+            worst_v = worst_v.max(e.z.abs());
         }
         (older, previous) = (previous, now);
     }
@@ -225,11 +227,11 @@ fn the_cut_comes_at_the_distance_or_the_time_to_go_and_stays() {
         ("(cut: TimeToGo(1.2))", |d: f64, closure: f64| d <= 1.2 * closure),
     ] {
         let mut sim = Sim::new(params, [-45.0 - 600.0, 0.0, 80.0], 0.0, 10.0, [0.0, 0.0]);
-        let g = geometry::glideslope_from_heading([0.0; 3], 0.0, 6f64.to_radians(), 400.0);
-        let to_go = |r: Vec3| -dot(g.tangent, r);
+        let g = geometry::glideslope_from_heading(Vector3::zeros(), 0.0, 6f64.to_radians(), 400.0);
+        let to_go = |r: Vector3<f64>| -g.tangent.dot(&r);
         let mut cut_at = None;
         let (mut older, mut previous) = (sim.relative(), sim.relative());
-        while sim.relative()[0] < -0.5 {
+        while sim.relative().x < -0.5 {
             let now = sim.relative();
             sim.step();
             let cut = sim.h.output("cut").unwrap() == &Value::Bool(true);
@@ -305,13 +307,13 @@ fn a_planned_reference_is_followed_in_segment_one() {
     }
     assert_eq!(sim.i64("segment"), 1);
     let t = sim.t();
-    let want = [-2980.0 + 20.0 * t, 30.0, 95.0];
-    let off = sub(sim.p, want);
+    let want = Vector3::new(-2980.0 + 20.0 * t, 30.0, 95.0);
+    let off = sim.p - want;
     eprintln!("off the plan after {t} s: {off:?}");
     // Across and below the plan: within 5 cm after 80 s (ζω ≥ 0.18 /s); along it,
     // the speed loop (10 s) has closed the 20 m gap to within 0.5 m.
-    assert!(off[1].abs() < 0.05 && off[2].abs() < 0.05, "off the plan by {off:?}");
-    assert!(off[0].abs() < 0.5, "behind the plan by {} m", -off[0]);
+    assert!(off.y.abs() < 0.05 && off.z.abs() < 0.05, "off the plan by {off:?}");
+    assert!(off.x.abs() < 0.5, "behind the plan by {} m", -off.x);
 }
 
 #[test]
