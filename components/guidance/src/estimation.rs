@@ -8,7 +8,11 @@
 //! predicts from the previous instant of validity to this one and updates; and at
 //! any time [`Track::at`], which propagates the latest estimate to the time asked
 //! for (this is how the DGPS latency is compensated) without changing the filter.
+//!
+//! States and covariances are `nalgebra` vectors and matrices, written as the
+//! textbook's equations.
 
+use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
 /// A constant-velocity tracker's tuning (per axis, every axis alike).
@@ -38,11 +42,16 @@ impl TrackerParams {
     }
 }
 
-/// One axis: state (position, velocity) and its covariance (P11, P12, P22).
+/// One axis: state x = (position, velocity) and its covariance P.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct CvFilter {
-    pub x: [f64; 2],
-    pub p: [f64; 3],
+    pub x: Vector2<f64>,
+    pub p: Matrix2<f64>,
+}
+
+/// F = [[1, dt], [0, 1]]: constant velocity over `dt`.
+fn transition(dt: f64) -> Matrix2<f64> {
+    Matrix2::new(1.0, dt, 0.0, 1.0)
 }
 
 impl CvFilter {
@@ -51,38 +60,35 @@ impl CvFilter {
     pub fn start(z: f64, tp: &TrackerParams) -> CvFilter {
         let sv = tp.initial_velocity_sigma_mps;
         CvFilter {
-            x: [z, 0.0],
-            p: [tp.r(), 0.0, sv * sv],
+            x: Vector2::new(z, 0.0),
+            p: Matrix2::from_diagonal(&Vector2::new(tp.r(), sv * sv)),
         }
     }
 
     /// Prediction over `dt` ≥ 0 s: x ← F x, P ← F P Fᵀ + Q with F = [[1, dt], [0, 1]]
     /// and Q = q [[dt³/3, dt²/2], [dt²/2, dt]] (white acceleration, exact).
     pub fn predict(&mut self, dt: f64, q: f64) {
-        let [p11, p12, p22] = self.p;
-        self.x = [self.x[0] + dt * self.x[1], self.x[1]];
+        let f = transition(dt);
         let dt2 = dt * dt;
-        self.p = [
-            p11 + 2.0 * dt * p12 + dt2 * p22 + q * dt2 * dt / 3.0,
-            p12 + dt * p22 + q * dt2 / 2.0,
-            p22 + q * dt,
-        ];
+        let noise = Matrix2::new(q * dt2 * dt / 3.0, q * dt2 / 2.0, q * dt2 / 2.0, q * dt);
+        self.x = f * self.x;
+        self.p = f * self.p * f.transpose() + noise;
     }
 
-    /// Measurement update with a position `z` of variance `r`.
+    /// Measurement update with a position `z` of variance `r`: H = [1, 0],
+    /// S = H P Hᵀ + r, K = P Hᵀ / S.
     pub fn update(&mut self, z: f64, r: f64) {
-        let [p11, p12, p22] = self.p;
-        let s = p11 + r;
-        let (k1, k2) = (p11 / s, p12 / s);
+        let s = self.p[(0, 0)] + r;
+        let k = self.p.column(0) / s;
         let innovation = z - self.x[0];
-        self.x = [self.x[0] + k1 * innovation, self.x[1] + k2 * innovation];
-        // Joseph-free form, kept symmetric: P ← (I − K H) P.
-        self.p = [(1.0 - k1) * p11, (1.0 - k1) * p12, p22 - k2 * p12];
+        self.x += k * innovation;
+        // P ← (I − K H) P = P − K S Kᵀ: this form is exactly symmetric.
+        self.p -= k * k.transpose() * s;
     }
 
     /// Position and velocity propagated `dt` s ahead (the state is not changed).
-    pub fn at(&self, dt: f64) -> (f64, f64) {
-        (self.x[0] + dt * self.x[1], self.x[1])
+    pub fn at(&self, dt: f64) -> Vector2<f64> {
+        transition(dt) * self.x
     }
 }
 
@@ -96,17 +102,17 @@ pub struct Track {
 }
 
 impl Track {
-    pub fn start(z: [f64; 2], t_s: f64, tp: &TrackerParams) -> Track {
+    pub fn start(z: Vector2<f64>, t_s: f64, tp: &TrackerParams) -> Track {
         Track {
-            axes: [CvFilter::start(z[0], tp), CvFilter::start(z[1], tp)],
+            axes: [CvFilter::start(z.x, tp), CvFilter::start(z.y, tp)],
             t_s,
         }
     }
 
     /// A measurement `z` valid at `t_s` (not before the previous one).
-    pub fn measure(&mut self, z: [f64; 2], t_s: f64, tp: &TrackerParams) {
+    pub fn measure(&mut self, z: Vector2<f64>, t_s: f64, tp: &TrackerParams) {
         let dt = (t_s - self.t_s).max(0.0);
-        for (f, z) in self.axes.iter_mut().zip(z) {
+        for (f, &z) in self.axes.iter_mut().zip(z.iter()) {
             f.predict(dt, tp.accel_psd_m2_s3);
             f.update(z, tp.r());
         }
@@ -115,17 +121,17 @@ impl Track {
 
     /// Position and velocity at time `t_s`, propagated from the latest instant of
     /// validity with the estimated velocity.
-    pub fn at(&self, t_s: f64) -> ([f64; 2], [f64; 2]) {
+    pub fn at(&self, t_s: f64) -> (Vector2<f64>, Vector2<f64>) {
         let dt = t_s - self.t_s;
-        let (x, vx) = self.axes[0].at(dt);
-        let (y, vy) = self.axes[1].at(dt);
-        ([x, y], [vx, vy])
+        // Each axis's (position, velocity).
+        let (x, y) = (self.axes[0].at(dt), self.axes[1].at(dt));
+        (Vector2::new(x[0], y[0]), Vector2::new(x[1], y[1]))
     }
 
     /// Variance of one velocity component (both axes have the same, since they
     /// see the same measurement times and tuning), (m/s)².
     pub fn velocity_variance(&self) -> f64 {
-        self.axes[0].p[2]
+        self.axes[0].p[(1, 1)]
     }
 }
 
@@ -148,10 +154,10 @@ mod tests {
         // filter holds the line (a CV filter has no lag on a constant velocity),
         // and propagating 0.12 s of latency lands on the truth at the later time.
         let tp = tuning(0.6, 1e-5);
-        let mut tr = Track::start([3.0, -1.0], 0.0, &tp);
+        let mut tr = Track::start(Vector2::new(3.0, -1.0), 0.0, &tp);
         for k in 1..=300 {
             let t = 0.2 * k as f64;
-            tr.measure([3.0 + 10.0 * t, -1.0 - 2.0 * t], t, &tp);
+            tr.measure(Vector2::new(3.0 + 10.0 * t, -1.0 - 2.0 * t), t, &tp);
         }
         let (p, v) = tr.at(60.12);
         // Only the start's transient is left, decaying with the filter's bandwidth
@@ -176,7 +182,7 @@ mod tests {
         let mut p22 = 0.0;
         for _ in 0..runs {
             let (mut x, mut v) = (0.0, 20.0 * rng.normal());
-            let mut tr = Track::start([x + sigma * rng.normal(), 0.0], 0.0, &tp);
+            let mut tr = Track::start(Vector2::new(x + sigma * rng.normal(), 0.0), 0.0, &tp);
             for k in 1..=200 {
                 // Integrated white acceleration over dt, exactly: Var(w1) = q dt³/3,
                 // Var(w2) = q dt, Cov = q dt²/2.
@@ -184,7 +190,7 @@ mod tests {
                 let w1 = 0.5 * dt * w2 + (q * dt * dt * dt / 12.0).sqrt() * rng.normal();
                 x += v * dt + w1;
                 v += w2;
-                tr.measure([x + sigma * rng.normal(), 0.0], 0.2 * k as f64, &tp);
+                tr.measure(Vector2::new(x + sigma * rng.normal(), 0.0), 0.2 * k as f64, &tp);
             }
             let e = tr.at(40.0).1[0] - v;
             sum += e;

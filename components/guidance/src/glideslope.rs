@@ -13,7 +13,7 @@
 
 use crate::estimation::{Track, TrackerParams};
 use crate::geometry::{self, Glideslope};
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
@@ -274,10 +274,10 @@ impl GlideslopeEstimator {
             let sd = self.diagonal_sigma_m / diag_len.max(0.1);
             sd * sd
         };
-        let speed2 = v[0] * v[0] + v[1] * v[1];
+        let speed2 = v.norm_squared();
         let (heading, var) = if speed2 > 0.0 {
             let var_v = track.velocity_variance() / speed2;
-            let psi_v = math::atan2(v[1], v[0]);
+            let psi_v = math::atan2(v.y, v.x);
             let w = var_v / (var_v + var_d);
             (
                 math::wrap_pi(psi_v + w * math::wrap_pi(psi_d - psi_v)),
@@ -286,11 +286,10 @@ impl GlideslopeEstimator {
         } else {
             (psi_d, var_d)
         };
-        let line =
-            geometry::glideslope_from_heading(Vector3::new(c[0], c[1], height), heading, self.gamma_rad, self.length_m);
+        let line = geometry::glideslope_from_heading(c.push(height), heading, self.gamma_rad, self.length_m);
         Some(Estimate {
             line,
-            velocity: Vector3::new(v[0], v[1], 0.0),
+            velocity: v.push(0.0),
             heading,
             heading_sigma: math::sqrt(var),
         })
@@ -305,10 +304,10 @@ impl GlideslopeEstimator {
         // Both fixes at the later instant of validity (the same instant when the
         // receivers share a measurement grid, as the shipped ones do).
         let t_m = at1.max(at2);
-        let v = s.center.map_or([0.0; 2], |tr| tr.at(t_m).1);
-        let shift = |p: Vec3, at: f64| Vector3::new(p[0] + v[0] * (t_m - at), p[1] + v[1] * (t_m - at), p[2]);
+        let v = s.center.map_or(Vector2::zeros(), |tr| tr.at(t_m).1);
+        let shift = |p: Vec3, at: f64| Vector3::from(p) + (v * (t_m - at)).push(0.0);
         let (q1, q2) = (shift(p1, at1), shift(p2, at2));
-        let centre = [0.5 * (q1.x + q2.x), 0.5 * (q1.y + q2.y)];
+        let centre = (q1 + q2).xy() * 0.5;
         match &mut s.center {
             Some(tr) => tr.measure(centre, t_m, &self.center_tuning),
             None => s.center = Some(Track::start(centre, t_m, &self.center_tuning)),

@@ -18,7 +18,7 @@ use crate::estimation::{CvFilter, TrackerParams};
 use crate::geometry::SerretFrenet;
 use crate::reference::{self, ReferencePoint};
 use crate::turn_tracker::{TurnRateModel, TurnTracker, WindModel};
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{
     Builder, Component, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
@@ -368,10 +368,11 @@ impl PathFollower {
                     "the UAV's fix is not finite ({p:?} at {at} s): check what feeds the path follower"
                 )));
             }
+            let horizontal = Vector2::new(p[0], p[1]);
             match &mut s.uav {
-                Some(tr) if at > tr.t_s => tr.measure([p[0], p[1]], at, &s.turns, &self.uav_tuning, &self.wind),
+                Some(tr) if at > tr.t_s => tr.measure(horizontal, at, &s.turns, &self.uav_tuning, &self.wind),
                 Some(_) => {}
-                None => s.uav = Some(TurnTracker::start([p[0], p[1]], at, &self.uav_tuning, &self.wind)),
+                None => s.uav = Some(TurnTracker::start(horizontal, at, &self.uav_tuning, &self.wind)),
             }
             if let Some(tr) = &s.uav {
                 s.turns.forget_before(tr.t_s);
@@ -459,8 +460,7 @@ impl PathFollower {
         };
         let (p_t, p0, v_net) = (Vector3::from(p_t), Vector3::from(p0), Vector3::from(v_net));
         let (ph, vh) = track.at(t, &self.state.turns);
-        let uav_p = Vector3::new(ph[0], ph[1], alt.x[0]);
-        let uav_v = Vector3::new(vh[0], vh[1], alt.x[1]);
+        let (uav_p, uav_v) = (ph.push(alt.x[0]), vh.push(alt.x[1]));
         // Relative to the net: the stabilised net has no vertical velocity.
         let r = uav_p - p_t;
         let w = uav_v - v_net;

@@ -30,6 +30,7 @@
 //! recorded turn rates); and [`TurnTracker::at`] to propagate to now.
 
 use crate::estimation::TrackerParams;
+use nalgebra::{Matrix2, Matrix6, Vector2, Vector6};
 use serde::{Deserialize, Serialize};
 use shipland_framework::math;
 use std::collections::VecDeque;
@@ -85,15 +86,13 @@ impl Default for TurnRateModel {
     }
 }
 
-type M6 = [[f64; 6]; 6];
-
 /// The horizontal tracker: state (x, y, v_x, v_y, W_x, W_y) at the instant of
 /// validity of the latest fix (position \[m\], ground velocity and wind \[m/s\]),
 /// and its covariance.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct TurnTracker {
-    pub x: [f64; 6],
-    pub p: M6,
+    pub x: Vector6<f64>,
+    pub p: Matrix6<f64>,
     pub t_s: f64,
 }
 
@@ -109,8 +108,14 @@ pub struct WindModel {
     pub walk_psd_m2_s3: f64,
 }
 
-/// Φ of a turn at rate `r` over `dt` (module doc).
-fn transition(r: f64, dt: f64) -> M6 {
+/// Φ of a turn at rate `r` over `dt` (module doc), by blocks of (p, v, W):
+///
+/// ```text
+/// Φ = [[I, S, dt I − S], [0, R, I − R], [0, 0, I]]
+/// ```
+///
+/// with R the rotation by r dt and S its integral, both from `math::sin_cos`.
+fn transition(r: f64, dt: f64) -> Matrix6<f64> {
     let a = r * dt;
     let (s, c) = math::sin_cos(a);
     // sin(a)/r and (1 − cos a)/r, by series for small a (no 0/0).
@@ -119,38 +124,26 @@ fn transition(r: f64, dt: f64) -> M6 {
     } else {
         (s / r, (1.0 - c) / r)
     };
-    [
-        [1.0, 0.0, si, -ci, dt - si, ci],
-        [0.0, 1.0, ci, si, -ci, dt - si],
-        [0.0, 0.0, c, -s, 1.0 - c, s],
-        [0.0, 0.0, s, c, -s, 1.0 - c],
-        [0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
-        [0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
-    ]
-}
-
-fn mul(a: &M6, b: &M6) -> M6 {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..6).map(|k| a[i][k] * b[k][j]).sum()))
-}
-
-fn transpose(a: &M6) -> M6 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
+    let (rotation, integral) = (Matrix2::new(c, -s, s, c), Matrix2::new(si, -ci, ci, si));
+    let eye = Matrix2::identity();
+    let mut f = Matrix6::identity();
+    f.fixed_view_mut::<2, 2>(0, 2).copy_from(&integral);
+    f.fixed_view_mut::<2, 2>(0, 4).copy_from(&(eye * dt - integral));
+    f.fixed_view_mut::<2, 2>(2, 2).copy_from(&rotation);
+    f.fixed_view_mut::<2, 2>(2, 4).copy_from(&(eye - rotation));
+    f
 }
 
 impl TurnTracker {
     /// After the first fix `z` at `t_s`: position z (variance R each axis),
     /// velocity 0 (variance σ_v0² each axis), wind 0 (variance σ_W0²).
-    pub fn start(z: [f64; 2], t_s: f64, tp: &TrackerParams, wind: &WindModel) -> TurnTracker {
+    pub fn start(z: Vector2<f64>, t_s: f64, tp: &TrackerParams, wind: &WindModel) -> TurnTracker {
         let r = tp.measurement_sigma_m * tp.measurement_sigma_m;
         let v = tp.initial_velocity_sigma_mps * tp.initial_velocity_sigma_mps;
         let w = wind.initial_sigma_mps * wind.initial_sigma_mps;
-        let mut p = [[0.0; 6]; 6];
-        for (i, var) in [r, r, v, v, w, w].into_iter().enumerate() {
-            p[i][i] = var;
-        }
         TurnTracker {
-            x: [z[0], z[1], 0.0, 0.0, 0.0, 0.0],
-            p,
+            x: Vector6::new(z.x, z.y, 0.0, 0.0, 0.0, 0.0),
+            p: Matrix6::from_diagonal(&Vector6::new(r, r, v, v, w, w)),
             t_s,
         }
     }
@@ -159,17 +152,17 @@ impl TurnTracker {
     /// gives (q, q_W).
     fn predict(&mut self, r: f64, dt: f64, noise: Option<(f64, f64)>) {
         let f = transition(r, dt);
-        let x = self.x;
-        self.x = std::array::from_fn(|i| (0..6).map(|k| f[i][k] * x[k]).sum());
+        self.x = f * self.x;
         if let Some((q, q_w)) = noise {
-            let mut p = mul(&mul(&f, &self.p), &transpose(&f));
+            let mut p = f * self.p * f.transpose();
+            // Q: white acceleration on each axis's (p, v), a random walk on W.
             let (q11, q12, q22) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
             for a in 0..2 {
-                p[a][a] += q11;
-                p[a][a + 2] += q12;
-                p[a + 2][a] += q12;
-                p[a + 2][a + 2] += q22;
-                p[a + 4][a + 4] += q_w * dt;
+                p[(a, a)] += q11;
+                p[(a, a + 2)] += q12;
+                p[(a + 2, a)] += q12;
+                p[(a + 2, a + 2)] += q22;
+                p[(a + 4, a + 4)] += q_w * dt;
             }
             self.p = p;
         }
@@ -186,35 +179,35 @@ impl TurnTracker {
     }
 
     /// A fix `z` valid at `t_s` (not before the previous one).
-    pub fn measure(&mut self, z: [f64; 2], t_s: f64, turns: &TurnRateModel, tp: &TrackerParams, wind: &WindModel) {
+    pub fn measure(&mut self, z: Vector2<f64>, t_s: f64, turns: &TurnRateModel, tp: &TrackerParams, wind: &WindModel) {
         self.predict_to(t_s, turns, Some((tp.accel_psd_m2_s3, wind.walk_psd_m2_s3)));
         let rv = tp.measurement_sigma_m * tp.measurement_sigma_m;
-        let p = self.p;
-        // S = H P Hᵀ + R (2 × 2), K = P Hᵀ S⁻¹ (6 × 2).
-        let (s00, s01, s11) = (p[0][0] + rv, p[0][1], p[1][1] + rv);
-        let det = s00 * s11 - s01 * s01;
-        let inv = [[s11 / det, -s01 / det], [-s01 / det, s00 / det]];
-        let k: [[f64; 2]; 6] =
-            std::array::from_fn(|i| std::array::from_fn(|j| p[i][0] * inv[0][j] + p[i][1] * inv[1][j]));
-        let innovation = [z[0] - self.x[0], z[1] - self.x[1]];
-        for (x, k) in self.x.iter_mut().zip(&k) {
-            *x += k[0] * innovation[0] + k[1] * innovation[1];
-        }
-        // P ← (I − K H) P, symmetrised.
-        let np: M6 = std::array::from_fn(|i| std::array::from_fn(|j| p[i][j] - k[i][0] * p[0][j] - k[i][1] * p[1][j]));
-        self.p = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (np[i][j] + np[j][i])));
+        // H = [I 0 0] picks the position: S = H P Hᵀ + R (2 × 2), K = P Hᵀ S⁻¹ (6 × 2).
+        let s = self.p.fixed_view::<2, 2>(0, 0) + Matrix2::from_diagonal_element(rv);
+        // S ≥ R I with R > 0 (σ ≥ 1 mm by the schema): invertible unless P has
+        // already overflowed; NaNs then reach the outputs, where the run stops.
+        let s_inv = s.try_inverse().unwrap_or(Matrix2::repeat(f64::NAN));
+        let k = self.p.fixed_columns::<2>(0) * s_inv;
+        let innovation = z - self.x.fixed_rows::<2>(0);
+        self.x += k * innovation;
+        // P ← (I − K H) P = P − K (H P), symmetrised.
+        let p = self.p - k * self.p.fixed_rows::<2>(0);
+        self.p = (p + p.transpose()) * 0.5;
     }
 
     /// Position and ground velocity at `t_s`, propagated through the modelled turn rates.
-    pub fn at(&self, t_s: f64, turns: &TurnRateModel) -> ([f64; 2], [f64; 2]) {
+    pub fn at(&self, t_s: f64, turns: &TurnRateModel) -> (Vector2<f64>, Vector2<f64>) {
         let mut copy = *self;
         copy.predict_to(t_s, turns, None);
-        ([copy.x[0], copy.x[1]], [copy.x[2], copy.x[3]])
+        (
+            copy.x.fixed_rows::<2>(0).into_owned(),
+            copy.x.fixed_rows::<2>(2).into_owned(),
+        )
     }
 
     /// The wind estimate [m/s].
-    pub fn wind(&self) -> [f64; 2] {
-        [self.x[4], self.x[5]]
+    pub fn wind(&self) -> Vector2<f64> {
+        self.x.fixed_rows::<2>(4).into_owned()
     }
 }
 
@@ -257,7 +250,7 @@ mod tests {
             // The fix made at the latest multiple of 0.2 s at least 0.12 s ago.
             let t_m = ((t - 0.12 + 1e-9) / 0.2).floor() * 0.2;
             if t_m >= 0.0 {
-                let z = history[(t_m / h).round() as usize];
+                let z = Vector2::from(history[(t_m / h).round() as usize]);
                 match &mut tracker {
                     Some(tr) if t_m > tr.t_s + 1e-9 => tr.measure(z, t_m, &turns, &tuning(), wind),
                     Some(_) => {}
@@ -266,7 +259,10 @@ mod tests {
             }
             if let Some(tr) = tracker.filter(|_| t > 40.0) {
                 let (pe, ve) = tr.at(t, &turns);
-                assert!(pe.iter().chain(&ve).all(|x| x.is_finite()), "{pe:?} {ve:?} at {t}");
+                assert!(
+                    pe.iter().chain(ve.iter()).all(|x| x.is_finite()),
+                    "{pe:?} {ve:?} at {t}"
+                );
                 let vt = [v0 * math::cos(mu) + w[0], v0 * math::sin(mu) + w[1]];
                 worst.0 = worst.0.max(math::hypot(pe[0] - p[0], pe[1] - p[1]));
                 worst.1 = worst.1.max(math::hypot(ve[0] - vt[0], ve[1] - vt[1]));
@@ -323,19 +319,17 @@ mod tests {
         // same fixes.
         use crate::estimation::Track;
         let turns = TurnRateModel::new();
-        let mut a = TurnTracker::start([1.0, 2.0], 0.0, &tuning(), &wind_model());
-        let mut b = Track::start([1.0, 2.0], 0.0, &tuning());
+        let mut a = TurnTracker::start(Vector2::new(1.0, 2.0), 0.0, &tuning(), &wind_model());
+        let mut b = Track::start(Vector2::new(1.0, 2.0), 0.0, &tuning());
         for k in 1..50 {
             let t = 0.2 * k as f64;
-            let z = [1.0 + 3.0 * t + 0.1 * math::sin(t), 2.0 - t];
+            let z = Vector2::new(1.0 + 3.0 * t + 0.1 * math::sin(t), 2.0 - t);
             a.measure(z, t, &turns, &tuning(), &wind_model());
             b.measure(z, t, &tuning());
         }
         let (pa, va) = a.at(10.1, &turns);
         let (pb, vb) = b.at(10.1);
-        for i in 0..2 {
-            assert!((pa[i] - pb[i]).abs() < 1e-9 && (va[i] - vb[i]).abs() < 1e-9);
-        }
+        assert!((pa - pb).amax() < 1e-9 && (va - vb).amax() < 1e-9);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! The kind computes the scales once per step (output and update share them).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector2;
 use shipland_framework::harness::Harness;
 use shipland_framework::math;
 use shipland_framework::rng::RngStream;
@@ -28,7 +29,7 @@ fn wind(c: &mut Criterion) {
     // Baseline: the same maths written out, no ports, no harness.
     let mean = shipland_wind::MeanWind::new(6.945, 19.5, 1.0 / 7.0, 3.0, 0.3);
     let mut rng = RngStream::new(1, "bench", "wind");
-    let (mut u, mut v, mut w) = (0.1, [0.1, 0.2], [0.3, 0.1]);
+    let (mut u, mut v, mut w) = (0.1, Vector2::new(0.1, 0.2), Vector2::new(0.3, 0.1));
     let w20 = 15.0 * dryden::KNOT_M_S;
     g.bench_function("baseline: bare wind maths (one step)", |b| {
         b.iter(|| {
@@ -39,8 +40,8 @@ fn wind(c: &mut Criterion) {
             let sv = dryden::second_order_step(0.01 * vv / s.l_v);
             let sw = dryden::second_order_step(0.01 * vv / s.l_w);
             u = phi * u + q * rng.normal();
-            v = sv.advance(v, rng.normal(), rng.normal());
-            w = sw.advance(w, rng.normal(), rng.normal());
+            v = sv.advance(v, Vector2::new(rng.normal(), rng.normal()));
+            w = sw.advance(w, Vector2::new(rng.normal(), rng.normal()));
             // The output side: the mean profile and the gust (the scales are shared).
             let s2 = s;
             let m = mean.velocity(z);

@@ -44,7 +44,14 @@
 //!
 //! For 2r < 1 the Q terms are summed as series (e.g. Q₁₁ = e^(−2r) Σ_{k≥3} (2r)^k / k!),
 //! which have no cancellation; Q₁₁ ≈ (4/3) r³ is otherwise lost to rounding.
+//!
+//! The states and matrices are `nalgebra`'s `Vector2` and `Matrix2`. The
+//! Cholesky factor of Q is written out for the 2 × 2 case rather than taken from
+//! `nalgebra::Cholesky`, which refuses a matrix that is not positive definite:
+//! at small r, Q₁₁ (∝ r³) and the Schur complement Q₂₂ − Q₁₂²/Q₁₁ (∝ r³ too)
+//! can round to zero or below, and the factor then clamps them to zero.
 
+use nalgebra::{Matrix2, Vector2};
 use shipland_framework::math;
 
 /// One foot, in metres (exact by definition).
@@ -87,6 +94,8 @@ pub fn low_altitude(h_m: f64, w20_m_s: f64) -> DrydenScales {
 pub const C1: f64 = (1.0 - 1.732_050_807_568_877_2) / 2.0;
 /// c̃₂ = √(3/2): weight of p₂.
 pub const C2: f64 = 1.224_744_871_391_589;
+/// c̃ = (c̃₁, c̃₂): a second-order channel's output is σ c̃ᵀ p.
+pub const C: Vector2<f64> = Vector2::new(C1, C2);
 /// 1/√2, the stationary correlation of p₁ and p₂.
 pub const FRAC_1_SQRT_2: f64 = core::f64::consts::FRAC_1_SQRT_2;
 
@@ -99,17 +108,12 @@ pub fn first_order_step(r: f64) -> (f64, f64) {
 /// The exact transition of a second-order (v, w) channel over r = Δt V / L.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SecondOrderStep {
-    /// Φ = e^(−r) [[1, √2 r], [0, 1]]: only the two distinct entries.
-    pub diag: f64,
-    pub upper: f64,
-    /// The noise covariance Q = [[q11, q12], [q12, q22]].
-    pub q11: f64,
-    pub q12: f64,
-    pub q22: f64,
-    /// Its lower Cholesky factor [[l11, 0], [l21, l22]].
-    pub l11: f64,
-    pub l21: f64,
-    pub l22: f64,
+    /// Φ = e^(−r) [[1, √2 r], [0, 1]].
+    pub phi: Matrix2<f64>,
+    /// The noise covariance Q = [[Q₁₁, Q₁₂], [Q₁₂, Q₂₂]].
+    pub q: Matrix2<f64>,
+    /// Its lower Cholesky factor L (L Lᵀ = Q).
+    pub chol: Matrix2<f64>,
 }
 
 /// e^(−x) Σ_{k ≥ m} x^k / k!  (= 1 − e^(−x) Σ_{k < m} x^k / k!), for 0 ≤ x < 1.
@@ -142,42 +146,37 @@ pub fn second_order_step(r: f64) -> SecondOrderStep {
             1.0 - e2,
         )
     };
+    // The 2 × 2 Cholesky factor, clamped (module doc).
     let l11 = math::sqrt(q11);
     let l21 = if l11 > 0.0 { q12 / l11 } else { 0.0 };
     let l22 = math::sqrt((q22 - l21 * l21).max(0.0));
     SecondOrderStep {
-        diag: e,
-        upper: core::f64::consts::SQRT_2 * r * e,
-        q11,
-        q12,
-        q22,
-        l11,
-        l21,
-        l22,
+        phi: Matrix2::new(e, core::f64::consts::SQRT_2 * r * e, 0.0, e),
+        q: Matrix2::new(q11, q12, q12, q22),
+        chol: Matrix2::new(l11, 0.0, l21, l22),
     }
 }
 
 impl SecondOrderStep {
-    /// The state one step after `p`, with fresh standard normals `n1`, `n2`.
+    /// The state one step after `p`, with fresh standard normals `n`:
+    /// p ← Φ p + L n.
     #[inline]
-    pub fn advance(&self, p: [f64; 2], n1: f64, n2: f64) -> [f64; 2] {
-        [
-            self.diag * p[0] + self.upper * p[1] + self.l11 * n1,
-            self.diag * p[1] + self.l21 * n1 + self.l22 * n2,
-        ]
+    pub fn advance(&self, p: Vector2<f64>, n: Vector2<f64>) -> Vector2<f64> {
+        self.phi * p + self.chol * n
     }
 }
 
 /// A draw of a second-order channel's state from its stationary distribution
-/// P = [[1, 1/√2], [1/√2, 1]] (Cholesky [[1, 0], [1/√2, 1/√2]]).
-pub fn second_order_stationary(n1: f64, n2: f64) -> [f64; 2] {
-    [n1, FRAC_1_SQRT_2 * (n1 + n2)]
+/// P = [[1, 1/√2], [1/√2, 1]], from standard normals `n` (Cholesky
+/// [[1, 0], [1/√2, 1/√2]]).
+pub fn second_order_stationary(n: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(n.x, FRAC_1_SQRT_2 * (n.x + n.y))
 }
 
 /// The output of a second-order channel of intensity `sigma` in state `p`.
 #[inline]
-pub fn second_order_output(sigma: f64, p: [f64; 2]) -> f64 {
-    sigma * (C1 * p[0] + C2 * p[1])
+pub fn second_order_output(sigma: f64, p: Vector2<f64>) -> f64 {
+    sigma * C.dot(&p)
 }
 
 /// Dryden autocorrelation of the u channel, R_u(τ)/σ_u² at x = |τ| V / L.
@@ -207,28 +206,13 @@ pub fn psd_second_order(sigma: f64, l: f64, v: f64, f_hz: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const P: [[f64; 2]; 2] = [[1.0, FRAC_1_SQRT_2], [FRAC_1_SQRT_2, 1.0]];
-
-    fn phi(s: &SecondOrderStep) -> [[f64; 2]; 2] {
-        [[s.diag, s.upper], [0.0, s.diag]]
-    }
-
-    fn mul(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
-        std::array::from_fn(|i| std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j]))
-    }
-
-    fn tr(a: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
-        [[a[0][0], a[1][0]], [a[0][1], a[1][1]]]
-    }
-
-    fn q(s: &SecondOrderStep) -> [[f64; 2]; 2] {
-        [[s.q11, s.q12], [s.q12, s.q22]]
-    }
+    /// The stationary covariance of a second-order channel's state.
+    const P: Matrix2<f64> = Matrix2::new(1.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2, 1.0);
 
     #[test]
     fn the_stationary_output_has_unit_variance() {
         // c̃ P c̃ᵀ = c̃₁² + √2 c̃₁ c̃₂ + c̃₂² = 1: σ is the channel's σ.
-        let v = C1 * C1 + 2.0 * C1 * C2 * FRAC_1_SQRT_2 + C2 * C2;
+        let v = C.dot(&(P * C));
         assert!((v - 1.0).abs() < 1e-15, "{v}");
         assert!((C1 - (1.0 - 3f64.sqrt()) / 2.0).abs() < 1e-16);
         assert!((C2 - 1.5f64.sqrt()).abs() < 1e-16);
@@ -240,14 +224,8 @@ mod tests {
         // variance, whatever the step, L and V.
         for r in [1e-7, 1e-4, 0.01, 0.3, 0.49, 0.5, 0.51, 2.0, 30.0] {
             let s = second_order_step(r);
-            let f = phi(&s);
-            let m = mul(mul(f, P), tr(f));
-            for i in 0..2 {
-                for j in 0..2 {
-                    let got = m[i][j] + q(&s)[i][j];
-                    assert!((got - P[i][j]).abs() < 4e-16, "r {r}: [{i}][{j}] {got}");
-                }
-            }
+            let got = s.phi * P * s.phi.transpose() + s.q;
+            assert!((got - P).amax() < 4e-16, "r {r}: {got}");
         }
     }
 
@@ -257,19 +235,11 @@ mod tests {
         // step size, on either side of the series/closed-form switch at 2r = 1.
         for (a, b) in [(0.001, 0.002), (0.2, 0.35), (0.3, 0.4), (1.0, 2.5)] {
             let (sa, sb, sab) = (second_order_step(a), second_order_step(b), second_order_step(a + b));
-            let f = mul(phi(&sb), phi(&sa));
-            let qq = mul(mul(phi(&sb), q(&sa)), tr(phi(&sb)));
-            for i in 0..2 {
-                for j in 0..2 {
-                    assert!((f[i][j] - phi(&sab)[i][j]).abs() < 1e-15, "Φ {a}+{b} [{i}][{j}]");
-                    let got = qq[i][j] + q(&sb)[i][j];
-                    // Relative to Q itself: Q₁₁ is ~r³, so an absolute bound would hide errors.
-                    let want = q(&sab)[i][j];
-                    assert!(
-                        (got - want).abs() <= 1e-13 * want.abs(),
-                        "Q {a}+{b} [{i}][{j}]: {got} vs {want}"
-                    );
-                }
+            assert!((sb.phi * sa.phi - sab.phi).amax() < 1e-15, "Φ {a}+{b}");
+            let got = sb.phi * sa.q * sb.phi.transpose() + sb.q;
+            // Relative to Q itself: Q₁₁ is ~r³, so an absolute bound would hide errors.
+            for (g, want) in got.iter().zip(sab.q.iter()) {
+                assert!((g - want).abs() <= 1e-13 * want.abs(), "Q {a}+{b}: {got} vs {}", sab.q);
             }
         }
     }
@@ -279,25 +249,26 @@ mod tests {
         // At 2r just below and above 1 both forms are good to ~1e-16.
         let below = second_order_step(0.4999999);
         let above = second_order_step(0.5000001);
-        assert!((below.q11 - above.q11).abs() < 1e-7);
+        assert!((below.q[(0, 0)] - above.q[(0, 0)]).abs() < 1e-7);
         // Q₁₁ ≈ (4/3) r³ (1 − 3r/2) for small r, which the series keeps exactly.
         let r = 1e-5;
         let s = second_order_step(r);
         let want = 4.0 / 3.0 * r * r * r * (1.0 - 1.5 * r);
-        assert!((s.q11 / want - 1.0).abs() < 1e-9, "{} vs {want}", s.q11);
-        // The Cholesky factor reproduces Q.
-        assert!((s.l11 * s.l11 - s.q11).abs() <= 1e-15 * s.q11);
-        assert!((s.l21 * s.l21 + s.l22 * s.l22 - s.q22).abs() <= 1e-14 * s.q22);
+        let q11 = s.q[(0, 0)];
+        assert!((q11 / want - 1.0).abs() < 1e-9, "{q11} vs {want}");
+        // The Cholesky factor reproduces Q: L Lᵀ = Q, entry by entry relative to
+        // the entry (Q₁₁ ∝ r³, Q₁₂ ∝ r², Q₂₂ ∝ r).
+        let llt = s.chol * s.chol.transpose();
+        for (got, want) in llt.iter().zip(s.q.iter()) {
+            assert!((got - want).abs() <= 1e-14 * want.abs(), "{llt} vs {}", s.q);
+        }
     }
 
     #[test]
     fn the_output_correlation_is_drydens() {
         // c̃ Φ(x) P c̃ᵀ = e^(−x)(1 − x/2): the state model is the Dryden process.
         for x in [0.0, 0.1, 1.0, 2.0, 5.0] {
-            let s = second_order_step(x);
-            let m = mul(phi(&s), P);
-            let c = [C1, C2];
-            let got: f64 = (0..2).map(|i| (0..2).map(|j| c[i] * m[i][j] * c[j]).sum::<f64>()).sum();
+            let got = C.dot(&(second_order_step(x).phi * P * C));
             assert!((got - correlation_second_order(x)).abs() < 1e-15, "x {x}: {got}");
         }
     }

@@ -20,6 +20,7 @@
 //! the bow, as a sailor reads it: 90° is the starboard beam) into θ_from, and
 //! [`from_starboard_beam`] is the DOMAIN-DEFAULTS case.
 
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use shipland_framework::math;
 
@@ -74,7 +75,7 @@ pub struct MeanWind {
     /// The floor of the height used, m.
     pub min_height_m: f64,
     /// (cos θ_from, sin θ_from): the unit vector the wind comes from.
-    pub from_unit: [f64; 2],
+    pub from_unit: Vector2<f64>,
 }
 
 impl MeanWind {
@@ -85,7 +86,7 @@ impl MeanWind {
             height_ref_m,
             exponent,
             min_height_m,
-            from_unit: [c, s],
+            from_unit: Vector2::new(c, s),
         }
     }
 
@@ -95,9 +96,8 @@ impl MeanWind {
     }
 
     /// The air mass velocity at height `z_m`, {U} [m/s].
-    pub fn velocity(&self, z_m: f64) -> [f64; 3] {
-        let w = self.speed(z_m);
-        [-w * self.from_unit[0], -w * self.from_unit[1], 0.0]
+    pub fn velocity(&self, z_m: f64) -> Vector3<f64> {
+        (self.from_unit * -self.speed(z_m)).push(0.0)
     }
 }
 
@@ -126,12 +126,12 @@ mod tests {
         // over the deck ≈ 12 m/s from 35° on the starboard bow. Ship heading North.
         let course = math::FRAC_PI_2;
         let wind = MeanWind::new(7.0, 19.5, 1.0 / 7.0, 3.0, from_starboard_beam(course)).velocity(19.5);
-        let ship = [0.0, 10.0];
-        let rel = [wind[0] - ship[0], wind[1] - ship[1]]; // air relative to the deck
-        let speed = math::hypot(rel[0], rel[1]);
+        let ship = Vector3::new(0.0, 10.0, 0.0);
+        let rel = wind - ship; // air relative to the deck
+        let speed = math::hypot(rel.x, rel.y);
         assert!((speed - 149f64.sqrt()).abs() < 1e-12, "{speed}"); // √(7² + 10²) = 12.2 m/s
         // It comes from −rel; its bearing clockwise from the bow (North) is atan(7/10).
-        let from = math::atan2(-rel[1], -rel[0]);
+        let from = math::atan2(-rel.y, -rel.x);
         let bearing = math::wrap_pi(course - from).to_degrees();
         assert!((bearing - 34.99).abs() < 0.01, "{bearing}");
     }

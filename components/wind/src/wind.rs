@@ -16,6 +16,7 @@
 
 use crate::dryden::{self, KNOT_M_S, LOW_ALTITUDE_TOP_M, SecondOrderStep};
 use crate::mean_wind::{MeanWind, WindFrom};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::registry::Kind;
@@ -64,9 +65,9 @@ struct WindState {
     /// u channel (first order), unit variance.
     u: f64,
     /// v channel (second order), stationary covariance [[1, 1/√2], [1/√2, 1]].
-    v: [f64; 2],
+    v: Vector2<f64>,
     /// w channel, as v.
-    w: [f64; 2],
+    w: Vector2<f64>,
     rng_u: RngStream,
     rng_v: RngStream,
     rng_w: RngStream,
@@ -120,8 +121,8 @@ pub struct Wind {
     min_height_m: f64,
     min_airspeed_m_s: f64,
     /// Unit vectors of the gust axes in {U}: u (downwind) and v (left of it).
-    axis_u: [f64; 2],
-    axis_v: [f64; 2],
+    axis_u: Vector2<f64>,
+    axis_v: Vector2<f64>,
     dt_s: f64,
     /// The scales `output` computed, with the height they are for: `update` at the
     /// same time reads the same height and reuses them (two `pow` calls saved).
@@ -171,14 +172,14 @@ impl Kind for Wind {
             from_rad,
         );
         // u points downwind: opposite to where the wind comes from.
-        let axis_u = [-mean.from_unit[0], -mean.from_unit[1]];
-        let axis_v = [-axis_u[1], axis_u[0]];
+        let axis_u = -mean.from_unit;
+        let axis_v = Vector2::new(-axis_u.y, axis_u.x);
         let mut rng_u = b.rng("u");
         let mut rng_v = b.rng("v");
         let mut rng_w = b.rng("w");
         let u = rng_u.normal();
-        let v = dryden::second_order_stationary(rng_v.normal(), rng_v.normal());
-        let w = dryden::second_order_stationary(rng_w.normal(), rng_w.normal());
+        let v = dryden::second_order_stationary(Vector2::new(rng_v.normal(), rng_v.normal()));
+        let w = dryden::second_order_stationary(Vector2::new(rng_w.normal(), rng_w.normal()));
         Ok(Box::new(Wind {
             mean,
             w20_m_s: p.w20_kn * KNOT_M_S,
@@ -239,14 +240,10 @@ impl Component for Wind {
         let gu = s.sigma_u * st.u;
         let gv = dryden::second_order_output(s.sigma_v, st.v);
         let gw = dryden::second_order_output(s.sigma_w, st.w);
-        let gust = [
-            gu * self.axis_u[0] + gv * self.axis_v[0],
-            gu * self.axis_u[1] + gv * self.axis_v[1],
-            gw,
-        ];
-        ctx.set(self.mean_wind, mean);
-        ctx.set(self.gust, gust);
-        ctx.set(self.wind, [mean[0] + gust[0], mean[1] + gust[1], mean[2] + gust[2]]);
+        let gust = (self.axis_u * gu + self.axis_v * gv).push(gw);
+        ctx.set(self.mean_wind, mean.into());
+        ctx.set(self.gust, gust.into());
+        ctx.set(self.wind, (mean + gust).into());
         Ok(())
     }
 
@@ -264,10 +261,8 @@ impl Component for Wind {
         let step_w = dryden::second_order_step(self.dt_s * v / s.l_w);
         let st = &mut self.state;
         st.u = phi_u * st.u + q_u * st.rng_u.normal();
-        let (n1, n2) = (st.rng_v.normal(), st.rng_v.normal());
-        st.v = step_v.advance(st.v, n1, n2);
-        let (n1, n2) = (st.rng_w.normal(), st.rng_w.normal());
-        st.w = step_w.advance(st.w, n1, n2);
+        st.v = step_v.advance(st.v, Vector2::new(st.rng_v.normal(), st.rng_v.normal()));
+        st.w = step_w.advance(st.w, Vector2::new(st.rng_w.normal(), st.rng_w.normal()));
         Ok(())
     }
 
