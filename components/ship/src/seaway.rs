@@ -26,6 +26,7 @@
 
 use crate::rao::G;
 use crate::spectrum::{SpectrumShape, WaveSpectrum};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use shipland_framework::math;
 use shipland_framework::rng::RngStream;
@@ -124,7 +125,7 @@ impl WaveComponent {
 pub struct Seaway {
     components: Vec<WaveComponent>,
     /// Unit vector (East, North) the waves travel along.
-    direction: [f64; 2],
+    direction: Vector2<f64>,
 }
 
 impl Seaway {
@@ -132,7 +133,7 @@ impl Seaway {
     pub fn calm() -> Seaway {
         Seaway {
             components: Vec::new(),
-            direction: [1.0, 0.0],
+            direction: Vector2::x(),
         }
     }
 
@@ -142,7 +143,7 @@ impl Seaway {
         let (s, c) = math::sin_cos(propagation_rad);
         let mut sea = Seaway {
             components: Vec::with_capacity(n),
-            direction: [c, s],
+            direction: Vector2::new(c, s),
         };
         if spectrum.is_calm() || n == 0 {
             return sea;
@@ -169,13 +170,13 @@ impl Seaway {
     }
 
     /// The unit vector (East, North) the waves travel along.
-    pub fn direction(&self) -> [f64; 2] {
+    pub fn direction(&self) -> Vector2<f64> {
         self.direction
     }
 
     /// ζ(p, t) \[m\] at the horizontal point (`x_m` East, `y_m` North) at `t_s`.
     pub fn elevation_at(&self, x_m: f64, y_m: f64, t_s: f64) -> f64 {
-        let along = self.direction[0] * x_m + self.direction[1] * y_m;
+        let along = self.direction.dot(&Vector2::new(x_m, y_m));
         self.components
             .iter()
             .map(|w| w.amplitude_m * math::cos(w.omega * t_s - w.wave_number() * along + w.phase_rad))
@@ -266,7 +267,7 @@ mod tests {
         };
         let s = Seaway {
             components: vec![w],
-            direction: [math::cos(prop), math::sin(prop)],
+            direction: Vector2::new(math::cos(prop), math::sin(prop)),
         };
         let c = G / w.omega;
         let t = 13.0;

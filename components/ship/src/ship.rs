@@ -224,8 +224,7 @@ impl Kind for Ship {
             &mut rng,
         );
         let hull = Hull::new(&p.hull);
-        let d = seaway.direction();
-        let along0 = d[0] * p.initial_position_m[0] + d[1] * p.initial_position_m[1];
+        let along0 = seaway.direction().dot(&Vector2::from(p.initial_position_m));
         let terms: Vec<ResponseTerm> = seaway
             .components()
             .iter()
