@@ -429,7 +429,6 @@ fn path_matches(pattern: &str, path: &str) -> bool {
     }
 }
 
-#[expect(clippy::too_many_arguments, reason = "the recursion's state")]
 fn flatten_def(
     ctx: &mut Ctx,
     def: &GraphDef,
