@@ -361,6 +361,29 @@ fn escape(bytes: &[u8]) -> String {
     format!("\"{}\"", bytes.escape_ascii())
 }
 
+/// The header of the record at `path`, read from its first bytes only (a run that
+/// was killed leaves a record without its end): `None` if it has none readable.
+pub fn read_header_only(path: &std::path::Path) -> Option<RecordHeader> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).ok()?;
+    if !meta.is_file() {
+        return None;
+    }
+    let mut f = std::fs::File::open(path).ok()?;
+    let mut head = [0u8; 16];
+    f.read_exact(&mut head).ok()?;
+    if head[..8] != MAGIC {
+        return None;
+    }
+    let len = u32::from_le_bytes(head[12..16].try_into().ok()?);
+    if len > MAX_HEADER_LEN {
+        return None;
+    }
+    let mut json = vec![0u8; len as usize];
+    f.read_exact(&mut json).ok()?;
+    serde_json::from_slice(&json).ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::fixture::{all_types_header, all_types_values, completed, open_mem, write_all_types};
@@ -648,27 +671,4 @@ mod tests {
             err(&b)
         );
     }
-}
-
-/// The header of the record at `path`, read from its first bytes only (a run that
-/// was killed leaves a record without its end): `None` if it has none readable.
-pub fn read_header_only(path: &std::path::Path) -> Option<RecordHeader> {
-    use std::io::Read;
-    let meta = std::fs::metadata(path).ok()?;
-    if !meta.is_file() {
-        return None;
-    }
-    let mut f = std::fs::File::open(path).ok()?;
-    let mut head = [0u8; 16];
-    f.read_exact(&mut head).ok()?;
-    if head[..8] != MAGIC {
-        return None;
-    }
-    let len = u32::from_le_bytes(head[12..16].try_into().ok()?);
-    if len > MAX_HEADER_LEN {
-        return None;
-    }
-    let mut json = vec![0u8; len as usize];
-    f.read_exact(&mut json).ok()?;
-    serde_json::from_slice(&json).ok()
 }
