@@ -507,3 +507,56 @@ fn an_enormous_record_is_refused_up_front() {
     );
     assert!(!d.join("r").exists(), "nothing is written for a refused run");
 }
+
+/// `shipland replay` and `compare --signals` as a user types them: the UAV replayed
+/// from the calm autoland's run is identical where it was recorded.
+#[test]
+fn replay_and_compare_signals_on_the_command_line() {
+    let d = common::scratch("cli_replay");
+    let (run_dir, rep) = (d.join("run"), d.join("replay"));
+    let r = common::shipland(&["run", "models/autoland_calm.ron", "--out", run_dir.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", common::text(&r.stderr));
+    let r = common::shipland(&[
+        "replay",
+        "models/uav/silver_fox_uav.ron",
+        "--from",
+        run_dir.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", common::text(&r.stderr));
+    let said = common::text(&r.stdout);
+    assert!(
+        said.starts_with("replayed models/uav/silver_fox_uav.ron as `uav` from "),
+        "{said}"
+    );
+    assert!(said.contains("compare: shipland compare --signals 'uav/*' "), "{said}");
+    let c = common::shipland(&[
+        "compare",
+        "--signals",
+        "uav/*",
+        run_dir.to_str().unwrap(),
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        c.status.code(),
+        Some(0),
+        "{}{}",
+        common::text(&c.stdout),
+        common::text(&c.stderr)
+    );
+    assert!(common::text(&c.stdout).starts_with("identical ("));
+    // The whole records differ (the run holds the ship, the replay does not).
+    let all = common::shipland(&["compare", run_dir.to_str().unwrap(), rep.to_str().unwrap()]);
+    assert_eq!(all.status.code(), Some(1));
+    // A pattern that matches nothing is bad input.
+    let bad = common::shipland(&[
+        "compare",
+        "--signals",
+        "nosuch.*",
+        run_dir.to_str().unwrap(),
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(common::text(&bad.stderr).contains("no signal matches `nosuch.*`"));
+}

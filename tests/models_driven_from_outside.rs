@@ -534,3 +534,29 @@ fn a_state_that_cannot_be_saved_is_refused_with_its_reason() {
     assert_eq!(r.summary.final_state_sha256, None);
     assert!(r.outcome.error.is_none());
 }
+
+/// A component added with typed parameters is the same as one added with their RON text.
+#[test]
+fn typed_parameters_build_the_same_component_as_their_text() {
+    use shipland_components::generic::{FirstOrderLag, FirstOrderLagParams};
+    let build = |typed: bool| {
+        let mut g = GraphDef::new("typed");
+        g.set_base_rate_hz(10.0).set_stop(StopSpec {
+            time_s: Some(1.0),
+            when: vec![],
+        });
+        g.add("src", "constant", "(value: 1.0, unit: \"m\")");
+        if typed {
+            g.add_typed::<FirstOrderLag>("lag", &FirstOrderLagParams { tau_s: 0.25, y0: 0.5 })
+                .unwrap();
+        } else {
+            g.add("lag", "first_order_lag", "(tau_s: 0.25, y0: 0.5)");
+        }
+        g.connect("src.y -> lag.u");
+        let mut sim = Simulation::new(load_def(&g, &common::registry(), &LoadOptions::default()).unwrap());
+        sim.run(&mut NoObserver);
+        (sim.model().blocks[1].params.clone(), sim.state_hash().unwrap())
+    };
+    let (typed, text) = (build(true), build(false));
+    assert_eq!(typed.1, text.1, "typed {} vs text {}", typed.0, text.0);
+}

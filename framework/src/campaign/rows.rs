@@ -9,7 +9,6 @@
 
 use crate::error::Error;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
@@ -26,16 +25,16 @@ pub struct Row {
     pub stop_time_s: f64,
     pub reason: String,
     /// Reported results, `component.key` → value.
-    pub results: BTreeMap<String, serde_json::Value>,
+    pub results: std::collections::BTreeMap<String, serde_json::Value>,
 }
 
 /// Largest line a row may take (64 MiB): a longer one is damage, not a row.
 const MAX_LINE: u64 = 64 << 20;
 
-/// Where one row is.
+/// Where one row is: 16 bytes (a campaign has at most 10⁸ runs, so its index fits `u32`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct Entry {
-    run: u64,
+    run: u32,
     file: u32,
     offset: u64,
 }
@@ -97,17 +96,15 @@ impl Index {
 }
 
 /// Reads every row of `files` (each a `rows.jsonl`, possibly absent), calling `each`
-/// on it in file order, and returns the index by run. A half-written last line is
-/// left out (and its file listed in [`Index::torn`]); any other bad line is an error
-/// naming its file and line. A run present twice is kept once when its rows are the
-/// same (shards that overlap) and refused otherwise.
+/// on every complete row in file order, and returns the index by run. A half-written
+/// last line is left out (and its file listed in [`Index::torn`]); any other bad line
+/// is an error naming its file and line. A run present twice is kept once in the
+/// index when its rows are the same (shards that overlap) and refused otherwise.
 pub fn scan(files: &[PathBuf], mut each: impl FnMut(&Row)) -> Result<Index, Error> {
     let mut index = Index {
         files: files.to_vec(),
         ..Index::default()
     };
-    // Where each run was first seen, to tell a repeat from a conflict.
-    let mut first: BTreeMap<u64, (u32, u64)> = BTreeMap::new();
     for (fi, path) in files.iter().enumerate() {
         let f = match std::fs::File::open(path) {
             Ok(f) => f,
@@ -132,29 +129,18 @@ pub fn scan(files: &[PathBuf], mut each: impl FnMut(&Row)) -> Result<Index, Erro
             let complete = line.ends_with('\n');
             match serde_json::from_str::<Row>(line.trim_end()) {
                 Ok(row) if complete => {
-                    let run = row.run as u64;
-                    if let Some(&(pf, po)) = first.get(&run) {
-                        let earlier = read_one(&files[pf as usize], po)?;
-                        if earlier != row {
-                            return Err(Error::invalid(
-                                None,
-                                format!(
-                                    "{}:{n}: run {} is there twice with different results ({} has it too): the folders are not one campaign",
-                                    path.display(),
-                                    row.run,
-                                    files[pf as usize].display()
-                                ),
-                            ));
-                        }
-                    } else {
-                        first.insert(run, (fi as u32, offset));
-                        index.entries.push(Entry {
-                            run,
-                            file: fi as u32,
-                            offset,
-                        });
-                        each(&row);
-                    }
+                    let run = u32::try_from(row.run).map_err(|_| {
+                        Error::invalid(
+                            None,
+                            format!("{}:{n}: run {} is beyond any campaign's runs", path.display(), row.run),
+                        )
+                    })?;
+                    index.entries.push(Entry {
+                        run,
+                        file: fi as u32,
+                        offset,
+                    });
+                    each(&row);
                 }
                 // The last line, without its end: a run killed while writing it.
                 _ if !complete => {
@@ -176,6 +162,33 @@ pub fn scan(files: &[PathBuf], mut each: impl FnMut(&Row)) -> Result<Index, Erro
         }
     }
     index.entries.sort();
+    // A run there twice (shards that overlap) is kept once if its rows are the same,
+    // and refused otherwise: the sorted index puts the two side by side.
+    let mut kept: Vec<Entry> = Vec::with_capacity(index.entries.len());
+    for e in std::mem::take(&mut index.entries) {
+        if let Some(last) = kept.last()
+            && last.run == e.run
+        {
+            let (a, b) = (
+                read_one(&files[last.file as usize], last.offset)?,
+                read_one(&files[e.file as usize], e.offset)?,
+            );
+            if a != b {
+                return Err(Error::invalid(
+                    None,
+                    format!(
+                        "run {} is there twice with different results (in {} and {}): the folders are not one campaign",
+                        e.run,
+                        files[last.file as usize].display(),
+                        files[e.file as usize].display()
+                    ),
+                ));
+            }
+            continue;
+        }
+        kept.push(e);
+    }
+    index.entries = kept;
     Ok(index)
 }
 
@@ -213,7 +226,7 @@ mod tests {
             stop: "time".into(),
             stop_time_s: 1.0,
             reason: String::new(),
-            results: BTreeMap::from([("a.x".to_string(), serde_json::json!(x))]),
+            results: std::collections::BTreeMap::from([("a.x".to_string(), serde_json::json!(x))]),
         }
     }
 
@@ -232,7 +245,7 @@ mod tests {
         write(&b, &[row(1, 1.0), row(0, 0.0), row(2, 2.0)], "");
         let mut seen = 0;
         let idx = scan(&[a.clone(), b.clone()], |_| seen += 1).unwrap();
-        assert_eq!(seen, 4, "run 0 is in both, once");
+        assert_eq!(seen, 5, "every complete row is seen");
         assert_eq!(idx.runs().collect::<Vec<_>>(), [0, 1, 2, 3]);
         assert_eq!(idx.torn, std::slice::from_ref(&a));
         let mut order = Vec::new();

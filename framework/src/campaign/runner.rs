@@ -15,7 +15,7 @@ use crate::graph::loader::FileLoader;
 use crate::registry::Registry;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -323,13 +323,21 @@ pub fn run(
     if !index.torn.is_empty() {
         super::rows::drop_torn_line(&rows_path)?;
     }
-    let done: BTreeSet<usize> = index.runs().collect();
+    // The runs done, one bit each over the shard's range.
+    let mut done = vec![0u64; range.len().div_ceil(64)];
+    let mut done_count = 0;
+    for r in index.runs() {
+        let k = r - range.start;
+        done[k / 64] |= 1 << (k % 64);
+        done_count += 1;
+    }
+    let is_done = |i: usize| done[(i - range.start) / 64] >> ((i - range.start) % 64) & 1 == 1;
     drop(index);
     // The runs to make are the range less those done, taken in order as workers come
     // free: nothing is allocated per run to make.
     let total = range.len();
-    let to_make = total - done.len();
-    progress(done.len(), total);
+    let to_make = total - done_count;
+    progress(done_count, total);
 
     let mut file = std::fs::OpenOptions::new()
         .create(true)
@@ -340,18 +348,18 @@ pub fn run(
     let (tx, rx) = mpsc::channel::<Row>();
     let threads = opts.threads.max(1).min(to_make.max(1));
     let mut first_error = None;
-    let mut finished = done.len();
+    let mut finished = done_count;
     std::thread::scope(|s| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, done, prepared, end) = (&next, &done, &prepared, range.end);
+            let (next, is_done, prepared, end) = (&next, &is_done, &prepared, range.end);
             s.spawn(move || {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     if i >= end {
                         break;
                     }
-                    if done.contains(&i) {
+                    if is_done(i) {
                         continue;
                     }
                     if tx.send(run_one(c, registry, prepared, i)).is_err() {
@@ -375,7 +383,7 @@ pub fn run(
         return Err(e);
     }
     Ok(Ran {
-        resumed: done.len(),
+        resumed: done_count,
         ran: to_make,
         meta,
         _lock: lock,
