@@ -161,8 +161,18 @@ pub struct PoolStats {
     pub successes: u64,
     pub success_rate: Option<f64>,
     pub over_included: Figures,
-    pub over_all: Figures,
+    pub over_all: AllFigures,
     pub definitions: String,
+}
+
+/// Over every member: the value's mean, median and 95th percentile (no points: not
+/// every member has one).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AllFigures {
+    pub n: u64,
+    pub mean: Option<f64>,
+    pub median: Option<f64>,
+    pub r95: Option<f64>,
 }
 
 /// Mean, median, 95th percentile of a value, and the CEP50 of the points.
@@ -353,12 +363,11 @@ impl Accumulator {
                         r95: percentile(&inc, 95.0),
                         cep50,
                     },
-                    over_all: Figures {
+                    over_all: AllFigures {
                         n: all.len() as u64,
                         mean: (p.all_m.n > 0).then_some(p.all_m.mean),
                         median: percentile(&all, 50.0),
                         r95: percentile(&all, 95.0),
-                        cep50: None,
                     },
                     definitions,
                 },
