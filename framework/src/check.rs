@@ -46,7 +46,8 @@ pub fn shorten_words(message: &str) -> String {
         }
     }
     flush(&mut word, &mut out);
-    out
+    // And the whole of it: a long value full of blanks still gives a readable message.
+    shorten(&out, 4000)
 }
 
 /// ` m` for a unit `m`; nothing for the dimensionless unit `1`.
@@ -130,6 +131,23 @@ pub fn ordered(lo_name: &str, lo: f64, hi_name: &str, hi: f64) -> Result<(), Str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_words_and_long_messages_are_cut() {
+        let long = "a".repeat(1000);
+        let m = shorten_words(&format!("component {long}: bad"));
+        assert!(
+            m.starts_with(&format!("component {}… (800 more characters)", "a".repeat(200))),
+            "{m}"
+        );
+        assert!(m.ends_with(": bad"));
+        let many = "word ".repeat(2000);
+        assert!(shorten_words(&many).ends_with("… (6000 more characters)"));
+        assert_eq!(shorten_words("short: fine"), "short: fine");
+        assert_eq!(short_number(1e308), "1e308");
+        assert_eq!(short_number(-2.5e-320), "-2.5e-320");
+        assert_eq!(short_number(12.5), "12.5");
+    }
 
     #[test]
     fn messages_name_the_rule_the_value_and_the_role() {
