@@ -135,12 +135,11 @@ mod tests {
     #[test]
     fn long_words_and_long_messages_are_cut() {
         let long = "a".repeat(1000);
-        let m = shorten_words(&format!("component {long}: bad"));
-        assert!(
-            m.starts_with(&format!("component {}… (800 more characters)", "a".repeat(200))),
-            "{m}"
+        let m = shorten_words(&format!("component {long} is bad"));
+        assert_eq!(
+            m,
+            format!("component {}… (800 more characters) is bad", "a".repeat(200))
         );
-        assert!(m.ends_with(": bad"));
         let many = "word ".repeat(2000);
         assert!(shorten_words(&many).ends_with("… (6000 more characters)"));
         assert_eq!(shorten_words("short: fine"), "short: fine");
