@@ -139,15 +139,17 @@ fn starts_with_name(text: &str, name: &str) -> bool {
 /// Reads a campaign from a campaign file or from a graph's `campaign` section.
 /// `runs` and `seed` from the command line win over the file's.
 pub fn read(path: &Path, runs: Option<usize>, seed: Option<u64>) -> Result<Campaign, Error> {
-    let text = std::fs::read_to_string(path).map_err(Error::io("read", path))?;
+    use crate::graph::loader::Loader;
+    let loader = crate::graph::loader::FileLoader;
+    let text = loader
+        .read_text(path)
+        .map_err(|e| crate::graph::flatten::read_error(path, e, None))?;
     let (graph, spec, graph_seed) = if starts_with_name(&text, "Campaign") {
         let f: CampaignFile = ron_options().from_str(&text).map_err(|e| syntax(path, &text, e))?;
         let graph = path.parent().unwrap_or(Path::new("")).join(&f.graph);
-        let head_text = std::fs::read_to_string(&graph).map_err(|e| Error::MissingFile {
-            loc: Some(Loc::whole(path.display().to_string())),
-            file: graph.display().to_string(),
-            reason: e.to_string(),
-        })?;
+        let head_text = loader
+            .read_text(&graph)
+            .map_err(|e| crate::graph::flatten::read_error(&graph, e, Some(Loc::whole(path.display().to_string()))))?;
         let head = parse_head(&graph, &head_text)?;
         (
             graph,

@@ -41,13 +41,21 @@ pub struct Record {
 
 impl Record {
     /// Reads and verifies the record at `path`.
+    /// Only a regular file is read (a device or a FIFO is refused without reading it).
     pub fn open(path: &Path) -> Result<Record, RecordError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+        let io = |source| RecordError::Io {
             op: "read",
             file: file.clone(),
             source,
-        })?;
+        };
+        let meta = std::fs::metadata(path).map_err(io)?;
+        if !meta.is_file() {
+            return Err(io(std::io::Error::other(
+                "not a regular file (a folder, device, FIFO or socket); name a record",
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(io)?;
         Record::from_bytes(&file, &bytes)
     }
 
