@@ -183,14 +183,25 @@ enum Command {
         sets: Vec<String>,
     },
     /// List the component kinds, or describe one: ports, parameters and defaults.
+    ///
+    /// Each kind shows where it comes from: `built in`, or the plugin library it is
+    /// in. A graph's plugins (`plugins: [...]`) are loaded with it; name libraries
+    /// here with --plugin to list their kinds.
     Kinds {
         /// A kind to describe.
         kind: Option<String>,
+        /// Load this plugin library first (a path, or a bare name searched in
+        /// SHIPLAND_PLUGIN_PATH and beside this program); repeatable.
+        #[arg(long = "plugin", value_name = "LIB")]
+        plugins: Vec<String>,
     },
 }
 
+/// The built-in kinds, and the loader for the plugin libraries graphs name.
 fn registry() -> Registry {
-    shipland_components::registry()
+    let mut r = shipland_components::registry();
+    r.set_plugin_loader(std::sync::Arc::new(shipland_plugin::host::Loader::new()));
+    r
 }
 
 fn main() -> ExitCode {
@@ -477,8 +488,14 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             println!("  {}", dir.join("budget.json").display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Kinds { kind } => {
-            let reg = registry();
+        Command::Kinds { kind, plugins } => {
+            let mut reg = registry();
+            let here = std::env::current_dir().unwrap_or_default();
+            for name in &plugins {
+                let loc = shipland_framework::graph::source::Loc::whole(format!("--plugin {name}"));
+                let path = reg.resolve_plugin(name, &here, &loc)?;
+                reg = reg.with_plugins(&[(path, loc)])?;
+            }
             match kind {
                 None => {
                     for name in reg.names() {

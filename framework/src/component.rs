@@ -302,7 +302,7 @@ impl<T> OutputPort<T> {
 }
 
 /// What a port is: the part of a declaration the graph and the docs see.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PortSpec {
     pub name: String,
     pub ty: ValueType,
@@ -312,14 +312,14 @@ pub struct PortSpec {
 
 /// An input's declaration: its port, and the value it holds when left unconnected
 /// (`None`: it must be connected).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InputSpec {
     pub port: PortSpec,
     pub default: Option<Value>,
 }
 
 /// Everything a component declared, as the graph builder sees it.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Declaration {
     pub inputs: Vec<InputSpec>,
     pub outputs: Vec<PortSpec>,
@@ -579,6 +579,29 @@ impl Builder {
 
     pub(crate) fn finish_with_files(self) -> (Declaration, Vec<String>, Vec<ExternalFile>) {
         (self.decl, self.problems, self.files)
+    }
+
+    /// What the component declared, the problems recorded and the files read: for a
+    /// plugin's side of the boundary, which builds on a builder of its own.
+    pub fn into_parts(self) -> (Declaration, Vec<String>, Vec<ExternalFile>) {
+        self.finish_with_files()
+    }
+
+    /// Counts a data file read elsewhere (by a plugin) into the model's fingerprint.
+    pub fn add_file(&mut self, file: ExternalFile) {
+        if !self.files.iter().any(|f| f.path == file.path) {
+            self.files.push(file);
+        }
+    }
+
+    /// The master seed of the model's random streams.
+    pub fn master_seed(&self) -> u64 {
+        self.master_seed
+    }
+
+    /// The folder relative file parameters resolve against.
+    pub fn base_dir(&self) -> &Path {
+        &self.base_dir
     }
 }
 

@@ -28,6 +28,7 @@ pub mod replay;
 pub mod rng;
 pub mod run;
 pub mod schema;
+pub mod standalone;
 pub mod state;
 pub mod time;
 pub mod unit;

@@ -9,16 +9,55 @@
 //! kinds with a `Default` impl may add `default` so that they also read bare text).
 
 use crate::component::{Builder, Component};
+use crate::graph::source::Loc;
 use crate::schema::ParamSchema;
 use serde::{Serialize, de::DeserializeOwned};
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
+
+/// Parameter text that did not deserialise: where in that text (1-based line and
+/// column), what, and for an unknown field its name and the fields there are.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ParamsError {
+    pub line: usize,
+    pub col: usize,
+    pub message: String,
+    /// `(found, expected)` when the text names a field the kind lacks.
+    pub unknown: Option<(String, Vec<String>)>,
+    /// The text nests deeper than the parser allows.
+    pub too_deep: bool,
+}
+
+impl From<ron::error::SpannedError> for ParamsError {
+    fn from(e: ron::error::SpannedError) -> ParamsError {
+        let unknown = match &e.code {
+            ron::error::Error::NoSuchStructField { expected, found, .. } => {
+                Some((found.clone(), expected.iter().map(|s| s.to_string()).collect()))
+            }
+            _ => None,
+        };
+        ParamsError {
+            line: e.span.start.line,
+            col: e.span.start.col,
+            message: e.code.to_string(),
+            unknown,
+            too_deep: matches!(e.code, ron::error::Error::ExceededRecursionLimit),
+        }
+    }
+}
+
+impl std::fmt::Display for ParamsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}: {}", self.line, self.col, self.message)
+    }
+}
 
 /// Why a kind could not build an instance.
 #[derive(Debug)]
 pub enum KindError {
     /// The parameter text did not deserialise; positions are in that text.
-    Params(ron::error::SpannedError),
+    Params(ParamsError),
     /// One parameter's value is refused (outside its range, say): the top-level
     /// parameter, so that the message can point at its value in the file.
     Param { parameter: String, message: String },
@@ -83,7 +122,7 @@ impl<K: Kind> TypedKind<K> {
     fn parse(params: &str) -> Result<K::Params, KindError> {
         crate::graph::file::ron_options()
             .from_str(params)
-            .map_err(KindError::Params)
+            .map_err(|e| KindError::Params(e.into()))
     }
 
     fn cached_schema(&self) -> &Result<ParamSchema, String> {
@@ -128,10 +167,21 @@ impl<K: Kind> KindFactory for TypedKind<K> {
     }
 }
 
+/// Loads plugin libraries (the `shipland-plugin` crate provides one): the framework
+/// itself loads no code.
+pub trait PluginLoader: Send + Sync {
+    /// Where the library a graph names as `name` is: a path (with a `/` or the
+    /// platform's suffix) relative to `base_dir`, or a bare name searched for.
+    fn resolve(&self, name: &str, base_dir: &Path) -> Result<PathBuf, String>;
+    /// The kinds of the library at `path` (loaded once per process, kept loaded).
+    fn load(&self, path: &Path) -> Result<Vec<Arc<dyn KindFactory>>, String>;
+}
+
 /// Kinds by name, iterated in name order.
 #[derive(Clone, Default)]
 pub struct Registry {
     kinds: BTreeMap<String, Arc<dyn KindFactory>>,
+    plugins: Option<Arc<dyn PluginLoader>>,
 }
 
 impl Registry {
@@ -150,6 +200,61 @@ impl Registry {
     pub fn register_factory(&mut self, f: Arc<dyn KindFactory>) -> &mut Self {
         self.kinds.insert(f.name().to_string(), f);
         self
+    }
+
+    /// Lets graphs name plugin libraries (`plugins: [...]`), loaded by `loader`.
+    pub fn set_plugin_loader(&mut self, loader: Arc<dyn PluginLoader>) -> &mut Self {
+        self.plugins = Some(loader);
+        self
+    }
+
+    /// Where a graph's plugin `name` is (see [`PluginLoader::resolve`]).
+    pub fn resolve_plugin(&self, name: &str, base_dir: &Path, loc: &Loc) -> Result<PathBuf, crate::Error> {
+        let loader = self.plugins.as_ref().ok_or_else(|| {
+            crate::Error::invalid(
+                Some(loc.clone()),
+                format!("plugin `{name}`: this program loads no plugins"),
+            )
+        })?;
+        loader
+            .resolve(name, base_dir)
+            .map_err(|m| crate::Error::invalid(Some(loc.clone()), format!("plugin `{name}`: {m}")))
+    }
+
+    /// This registry with the kinds of the plugin libraries `libs` added. A kind name
+    /// that is already taken (built in, or by another library) is refused, naming both.
+    pub fn with_plugins(&self, libs: &[(PathBuf, Loc)]) -> Result<Registry, crate::Error> {
+        if libs.is_empty() {
+            return Ok(self.clone());
+        }
+        let loader = self
+            .plugins
+            .clone()
+            .ok_or_else(|| crate::Error::invalid(Some(libs[0].1.clone()), "this program loads no plugins"))?;
+        let mut out = self.clone();
+        for (path, loc) in libs {
+            let kinds = loader
+                .load(path)
+                .map_err(|m| crate::Error::invalid(Some(loc.clone()), format!("plugin {}: {m}", path.display())))?;
+            for k in kinds {
+                if let Some(old) = out.kinds.get(k.name()) {
+                    if old.origin() == k.origin() {
+                        continue;
+                    }
+                    return Err(crate::Error::invalid(
+                        Some(loc.clone()),
+                        format!(
+                            "plugin {}: its kind `{}` is already defined ({}); rename one of them",
+                            path.display(),
+                            k.name(),
+                            old.origin()
+                        ),
+                    ));
+                }
+                out.kinds.insert(k.name().to_string(), k);
+            }
+        }
+        Ok(out)
     }
 
     pub fn get(&self, name: &str) -> Option<&Arc<dyn KindFactory>> {

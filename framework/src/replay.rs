@@ -317,6 +317,7 @@ mod tests {
                 .collect(),
             wiring: Vec::new(),
             overrides: Vec::new(),
+            files: Vec::new(),
         };
         let dir = std::env::temp_dir().join(format!("shipland-replay-{}-{}", std::process::id(), blocks.len()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -10,7 +10,8 @@ use crate::error::Error;
 use crate::exec::{Observer, Outcome, Simulation, StopReason};
 use crate::graph::build::Model;
 use crate::record::{
-    BlockInfo, EndStatus, GroupInfo, OverrideInfo, RecordEnd, RecordHeader, RecordWriter, SignalInfo, WireInfo,
+    BlockInfo, EndStatus, FileInfo, GroupInfo, OverrideInfo, RecordEnd, RecordHeader, RecordWriter, SignalInfo,
+    WireInfo,
 };
 use crate::time::Time;
 use crate::value::Value;
@@ -80,6 +81,22 @@ pub fn header_of(model: &Model) -> RecordHeader {
                 })
             })
             .collect(),
+        files: {
+            let mut files: Vec<FileInfo> = model
+                .files
+                .iter()
+                .map(|f| FileInfo {
+                    name: f
+                        .path
+                        .file_name()
+                        .map_or_else(|| f.path.display().to_string(), |n| n.to_string_lossy().into_owned()),
+                    sha256: f.sha256.clone(),
+                })
+                .collect();
+            files.sort();
+            files.dedup();
+            files
+        },
     }
 }
 

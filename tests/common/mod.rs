@@ -83,3 +83,48 @@ pub fn text(b: &[u8]) -> String {
 pub fn rel(p: &Path) -> String {
     p.strip_prefix(root()).unwrap_or(p).display().to_string()
 }
+
+/// Builds the workspace's plugin libraries (the test kit and the Silver Fox plugin)
+/// with the profile of this test, once per test binary, and gives the folder they are
+/// in (the `shipland` binary's, where it looks for bare names). `cargo test` builds
+/// the `cdylib`s of the workspace only as test harnesses, so the tests build them.
+pub fn plugin_dir() -> PathBuf {
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let dir = Path::new(env!("CARGO_BIN_EXE_shipland"))
+                .parent()
+                .unwrap()
+                .to_path_buf();
+            let mut cmd = Command::new(env!("CARGO"));
+            cmd.args([
+                "build",
+                "--quiet",
+                "-p",
+                "shipland-plugin-testkit",
+                "-p",
+                "shipland-silver-fox",
+            ])
+            .current_dir(root());
+            if dir.ends_with("release") {
+                cmd.arg("--release");
+            }
+            let out = cmd.output().expect("run cargo build for the plugins");
+            assert!(
+                out.status.success(),
+                "building the plugins failed:\n{}",
+                text(&out.stderr)
+            );
+            dir
+        })
+        .clone()
+}
+
+/// The path of plugin library `lib` (e.g. `shipland_plugin_testkit`), built.
+pub fn plugin_lib(lib: &str) -> PathBuf {
+    plugin_dir().join(format!(
+        "{}{lib}{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ))
+}

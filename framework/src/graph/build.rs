@@ -166,7 +166,7 @@ pub struct ExternalOutput {
 }
 
 /// A file a kind loaded while building (an FMU, a table): part of the fingerprint.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ExternalFile {
     pub path: PathBuf,
     pub sha256: String,
@@ -265,7 +265,15 @@ pub fn load_def(def: &GraphDef, registry: &Registry, opts: &LoadOptions) -> Resu
 
 fn flatten_with(def: &GraphDef, sources: Sources, registry: &Registry, opts: &LoadOptions) -> Result<Flat, Error> {
     let sets: Vec<SetArg> = opts.sets.iter().map(|s| SetArg { text: s.clone() }).collect();
-    let defaults = |kind: &str| registry.get(kind).map(|k| k.default_params());
+    // Plugins a graph names join the registry as flattening meets them.
+    let reg = std::cell::RefCell::new(registry.clone());
+    let defaults = |kind: &str| reg.borrow().get(kind).map(|k| k.default_params());
+    let plugins = |name: &super::def::Located<String>, base: &Path| -> Result<PathBuf, Error> {
+        let path = registry.resolve_plugin(&name.value, base, &name.loc)?;
+        let next = reg.borrow().with_plugins(&[(path.clone(), name.loc.clone())])?;
+        *reg.borrow_mut() = next;
+        Ok(path)
+    };
     let loader = opts.loader();
     flatten(
         def,
@@ -275,6 +283,7 @@ fn flatten_with(def: &GraphDef, sources: Sources, registry: &Registry, opts: &Lo
             defaults: &defaults,
             loader: loader.as_ref(),
             prefix: opts.prefix.as_deref(),
+            plugins: &plugins,
         },
     )
 }
@@ -286,6 +295,7 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
 
 /// Builds a flattened graph with the caller's base rate, stop, seed and record.
 pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result<Model, Error> {
+    let registry = &registry.with_plugins(&flat.plugins)?;
     let top_loc = Loc::whole(flat.place.clone());
     let base_ns = match (opts.base_step_ns, opts.base_rate_hz.or(flat.base_rate_hz)) {
         (Some(ns), _) if ns > 0 => ns,
@@ -337,13 +347,13 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
         b.set_loader(loader.clone());
         let comp = factory.build(&leaf.params.text, &mut b).map_err(|e| match e {
             KindError::Params(e) => {
-                let off = leaf.params.offset_of(e.span.start.line, e.span.start.col);
+                let off = leaf.params.offset_of(e.line, e.col);
                 let loc = leaf
                     .params
                     .origin_at(off)
                     .map_or(leaf.loc.clone(), |o| flat.sources.loc_of(&o));
-                match &e.code {
-                    ron::error::Error::NoSuchStructField { expected, found, .. } => Error::UnknownParameter {
+                match &e.unknown {
+                    Some((found, expected)) => Error::UnknownParameter {
                         // Point at the name itself, not at its value.
                         loc: super::params::split(&leaf.params.text)
                             .ok()
@@ -357,14 +367,13 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
                             .map_or(loc, |o| flat.sources.loc_of(&o)),
                         component: leaf.path.clone(),
                         parameter: found.clone(),
-                        hint: did_you_mean(&closest(found, expected.iter().copied())),
+                        hint: did_you_mean(&closest(found, expected.iter().map(String::as_str))),
                     },
-                    code => {
-                        let what = match code {
-                            ron::error::Error::ExceededRecursionLimit => {
-                                "values nest deeper than 128 levels".to_string()
-                            }
-                            code => lowercase_first(&code.to_string()),
+                    None => {
+                        let what = if e.too_deep {
+                            "values nest deeper than 128 levels".to_string()
+                        } else {
+                            lowercase_first(&e.message)
                         };
                         let message = match leaf.params.entry_at(off) {
                             Some((name, value)) => format!("parameter `{name}`: {what}, found `{value}`"),

@@ -133,6 +133,8 @@ pub struct GraphDef {
     /// Exposed outputs: name → the inner output it shows.
     pub outputs: BTreeMap<String, Located<String>>,
     pub campaign: Option<CampaignSpec>,
+    /// Plugin libraries whose kinds the graph uses (see [`super::file::GraphFile::plugins`]).
+    pub plugins: Vec<Located<String>>,
     /// The folder relative paths in this graph are resolved against.
     pub base_dir: PathBuf,
     /// Where this graph was written, for messages: a file, or `(built in Rust)`.

@@ -69,6 +69,10 @@ pub struct GraphFile<'a> {
     /// What a Monte Carlo campaign varies (top-level graph only; see [`crate::campaign`]).
     #[serde(default)]
     pub campaign: Option<crate::campaign::spec::CampaignSpec>,
+    /// Plugin libraries whose kinds the graph uses: paths relative to this file, or
+    /// bare names searched for (next to the program, and in `SHIPLAND_PLUGIN_PATH`).
+    #[serde(default)]
+    pub plugins: Vec<String>,
 }
 
 #[derive(Debug, Deserialize, Clone, Default, PartialEq)]
@@ -263,6 +267,14 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
         inputs,
         outputs,
         campaign: file.campaign.clone(),
+        plugins: file
+            .plugins
+            .iter()
+            .map(|p| Located {
+                value: p.clone(),
+                loc: src.find_quoted(p, 0),
+            })
+            .collect(),
         base_dir: src.path.parent().map(std::path::Path::to_path_buf).unwrap_or_default(),
         place: src.display_path(),
     })

@@ -164,6 +164,8 @@ pub struct Flat {
     pub sources: Sources,
     /// Where the top graph was written (a file, or "built in Rust").
     pub place: String,
+    /// The plugin libraries the graphs named, resolved, with where each was named.
+    pub plugins: Vec<(PathBuf, Loc)>,
 }
 
 /// An override of parameters of the leaves matching `pattern` (a full path, `*` allowed).
@@ -196,6 +198,10 @@ struct Scope {
 /// The defaults of a kind by name (`None` for an unknown kind, refused later).
 pub type DefaultsOf<'r> = &'r dyn Fn(&str) -> Option<String>;
 
+/// Resolves and loads a plugin library a graph names (relative to the graph's folder),
+/// so that its kinds are known before any parameter is read; gives its path.
+pub type PluginsOf<'r> = &'r dyn Fn(&Located<String>, &Path) -> Result<PathBuf, Error>;
+
 /// What flattening needs besides the graph.
 pub struct FlattenOptions<'a> {
     /// `--set` overrides, applied last.
@@ -204,10 +210,13 @@ pub struct FlattenOptions<'a> {
     pub loader: &'a dyn Loader,
     /// A path to put the whole graph under (`uav`), or none.
     pub prefix: Option<&'a str>,
+    pub plugins: PluginsOf<'a>,
 }
 
 struct Ctx<'s> {
     defaults: DefaultsOf<'s>,
+    plugins: PluginsOf<'s>,
+    loaded: Vec<(PathBuf, Loc)>,
     loader: &'s dyn Loader,
     sources: Sources,
     leaves: Vec<Leaf>,
@@ -240,6 +249,8 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
     // Ids 0..sets.len() are the `--set` overrides; subgraph overrides take the next ones.
     let mut ctx = Ctx {
         defaults: opts.defaults,
+        plugins: opts.plugins,
+        loaded: Vec::new(),
         loader: opts.loader,
         sources,
         leaves: Vec::new(),
@@ -313,6 +324,7 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
         campaign: def.campaign.clone(),
         sources: ctx.sources,
         place: def.place.clone(),
+        plugins: ctx.loaded,
     })
 }
 
@@ -443,6 +455,13 @@ fn flatten_def(
         exposed_in: def.inputs.clone(),
         exposed_out: def.outputs.clone(),
     };
+    // The graph's plugins first: their kinds' defaults are the first layer of parameters.
+    for p in &def.plugins {
+        let path = (ctx.plugins)(p, &def.base_dir)?;
+        if !ctx.loaded.iter().any(|(q, _)| *q == path) {
+            ctx.loaded.push((path, p.loc.clone()));
+        }
+    }
     let mut seen_names: BTreeMap<String, Loc> = BTreeMap::new();
 
     for entry in &def.components {

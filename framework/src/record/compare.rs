@@ -214,6 +214,20 @@ fn first_divergence(a: &Record, b: &Record) -> Option<Divergence> {
             "the models' descriptions differ (components, their rates, wiring or outside overrides), though every sample is the same".into(),
         );
     }
+    if ha.files != hb.files {
+        let show = |f: &[super::format::FileInfo]| {
+            let v: Vec<String> = f
+                .iter()
+                .map(|f| format!("{} {}", f.name, &f.sha256[..f.sha256.len().min(12)]))
+                .collect();
+            if v.is_empty() { "none".to_string() } else { v.join(", ") }
+        };
+        return header(format!(
+            "the files the models read differ ({} vs {}: another build of a plugin, another FMU or table), though every sample is the same",
+            show(&ha.files),
+            show(&hb.files)
+        ));
+    }
     None
 }
 

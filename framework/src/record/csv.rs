@@ -203,6 +203,7 @@ mod tests {
             blocks: Vec::new(),
             wiring: Vec::new(),
             overrides: Vec::new(),
+            files: Vec::new(),
         };
         let mut samples = Vec::new();
         for step in 0..7u64 {
@@ -299,6 +300,7 @@ mod tests {
             blocks: Vec::new(),
             wiring: Vec::new(),
             overrides: Vec::new(),
+            files: Vec::new(),
         };
         let r = record_of(header, &[(0, 1, vec![Value::I64(-1)])], completed(1));
         assert_eq!(csv(&r, None).0, "time_s,\"a,b \"\"c\"\" [m]\"\n0.000000001,-1\n");

@@ -64,6 +64,7 @@ pub fn all_types_header() -> RecordHeader {
         blocks: Vec::new(),
         wiring: Vec::new(),
         overrides: Vec::new(),
+        files: Vec::new(),
     }
 }
 

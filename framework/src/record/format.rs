@@ -68,6 +68,20 @@ pub struct RecordHeader {
     /// applies them to the part again.
     #[serde(default)]
     pub overrides: Vec<OverrideInfo>,
+    /// The files kinds read while building (plugin libraries, FMUs, tables), by file
+    /// name and content: two runs of the same graph with another build of a plugin
+    /// are told apart (version 2, from the plugins on; left out when empty).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub files: Vec<FileInfo>,
+}
+
+/// A file a kind read while building: its name (without its folder, so that the same
+/// run elsewhere writes the same record) and its SHA-256.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileInfo {
+    pub name: String,
+    pub sha256: String,
 }
 
 /// One component of the run.
@@ -243,6 +257,7 @@ mod tests {
             blocks: Vec::new(),
             wiring: Vec::new(),
             overrides: Vec::new(),
+            files: Vec::new(),
         }
     }
 

@@ -94,9 +94,9 @@ pub use compare::{Comparison, Divergence, compare, compare_signals, ulp_distance
 pub use csv::export_csv;
 pub use error::{Part, RecordError};
 pub use format::{
-    BlockInfo, EndStatus, FORMAT_VERSION, GroupInfo, MAGIC, MAX_ARRAY_LEN, MAX_GROUPS, MAX_HEADER_LEN, MAX_REASON_LEN,
-    MAX_SCALARS, OLDEST_READABLE_VERSION, OverrideInfo, RecordEnd, RecordHeader, SignalInfo, TAG_END, TAG_SAMPLE,
-    WireInfo, validate_header,
+    BlockInfo, EndStatus, FORMAT_VERSION, FileInfo, GroupInfo, MAGIC, MAX_ARRAY_LEN, MAX_GROUPS, MAX_HEADER_LEN,
+    MAX_REASON_LEN, MAX_SCALARS, OLDEST_READABLE_VERSION, OverrideInfo, RecordEnd, RecordHeader, SignalInfo, TAG_END,
+    TAG_SAMPLE, WireInfo, validate_header,
 };
 pub use glob::glob_match;
 pub use reader::{Record, Sample, read_header_only};

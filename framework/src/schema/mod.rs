@@ -27,7 +27,7 @@ use crate::graph::params::split;
 use serde_json::Value as Json;
 use std::fmt;
 
-/// An interval of allowed values.
+/// An interval of allowed values (serialised as its text, `(0, inf)`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
     pub lo: f64,
@@ -99,6 +99,19 @@ impl Range {
     }
 }
 
+impl serde::Serialize for Range {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.to_string())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Range {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Range, D::Error> {
+        let t = String::deserialize(d)?;
+        Range::parse(&t).map_err(serde::de::Error::custom)
+    }
+}
+
 impl fmt::Display for Range {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let n = |x: f64| {
@@ -122,7 +135,7 @@ impl fmt::Display for Range {
 }
 
 /// The type of a parameter, as far as a user or an FMU sees it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ParamType {
     Real,
     Integer,
@@ -159,7 +172,7 @@ impl fmt::Display for ParamType {
 }
 
 /// One parameter of a kind.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ParamField {
     /// The name, with `.` between nested struct fields (`sea.hs_m`).
     pub name: String,
@@ -204,7 +217,7 @@ impl ParamField {
 }
 
 /// Every parameter of a kind.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ParamSchema {
     pub fields: Vec<ParamField>,
 }
