@@ -270,6 +270,18 @@ fn print_record_line(r: &shipland_framework::run::RunResult) {
         s.record.signals,
         &s.record.sha256[..16]
     );
+    if let Some(log) = &s.log {
+        println!(
+            "  log: {} ({} lines, {} warnings, {} errors)",
+            r.dir.join(&log.file).display(),
+            log.lines,
+            log.warnings,
+            log.errors
+        );
+        for l in &log.first {
+            eprintln!("  {l}");
+        }
+    }
 }
 
 fn record_path(p: &Path) -> PathBuf {

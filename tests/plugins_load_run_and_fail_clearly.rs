@@ -118,8 +118,11 @@ fn a_plugins_kinds_run_like_built_in_ones() {
     let reports = sim.reports();
     let acc = &reports["acc"];
     assert_eq!(acc["kit.count"], 50);
-    // Reported during the run, at the tenth update (base step 18, at 50 Hz).
+    // Reported during the run, at the tenth update (base step 18, at 50 Hz), and
+    // logged then, with the time and the component.
     assert_eq!(acc["kit.tenth_update_step"], 18);
+    let log: Vec<String> = sim.log().iter().map(|l| l.to_string()).collect();
+    assert_eq!(log, ["t = 0.18 s  acc  warning: tenth update, at step 18"]);
     // The rate the kind asks for applies when the graph gives none.
     let g2 = write(
         &dir,
@@ -395,6 +398,11 @@ fn the_librarys_bytes_are_part_of_the_models_fingerprint() {
     };
     run("a");
     run("b");
+    // The plugin's log line is in the run's log.
+    assert_eq!(
+        std::fs::read_to_string(dir.join("a/log.txt")).unwrap(),
+        "t = 0.18 s  acc  warning: tenth update, at step 18\n"
+    );
     let same = shipland(&[
         "compare",
         dir.join("a").to_str().unwrap(),

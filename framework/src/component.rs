@@ -60,6 +60,66 @@ impl From<String> for StepError {
 /// Scalar results a component reports into `summary.json` (e.g. `impact.error_m`).
 pub type Reports = BTreeMap<String, serde_json::Value>;
 
+/// How much a log line matters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+pub enum LogLevel {
+    Info,
+    Warning,
+    Error,
+}
+
+impl fmt::Display for LogLevel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            LogLevel::Info => "info",
+            LogLevel::Warning => "warning",
+            LogLevel::Error => "error",
+        })
+    }
+}
+
+/// One line of a run's log: what a component said (an FMU's logger, say), when.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LogLine {
+    pub time: Time,
+    pub component: String,
+    pub level: LogLevel,
+    pub message: String,
+}
+
+impl fmt::Display for LogLine {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "t = {}  {}  {}: {}",
+            self.time, self.component, self.level, self.message
+        )
+    }
+}
+
+/// Where a call's log lines go: the run's log, with the component's path and time.
+pub struct Log<'a> {
+    pub(crate) lines: &'a mut Vec<LogLine>,
+    pub(crate) component: &'a str,
+    pub(crate) time: Time,
+}
+
+impl Log<'_> {
+    /// Lines kept in memory at most; later ones are counted, not kept.
+    pub const MAX_LINES: usize = 100_000;
+
+    pub fn push(&mut self, level: LogLevel, message: impl Into<String>) {
+        if self.lines.len() < Self::MAX_LINES {
+            self.lines.push(LogLine {
+                time: self.time,
+                component: self.component.to_string(),
+                level,
+                message: message.into(),
+            });
+        }
+    }
+}
+
 /// One block of a graph. See the module doc for the order of calls.
 pub trait Component: Send {
     /// Writes the outputs for the current time. Reads only feedthrough inputs.
@@ -759,6 +819,7 @@ pub struct OutputCtx<'a> {
     /// The step each output was last written at.
     pub(crate) written: &'a mut [u64],
     pub(crate) reports: &'a mut Reports,
+    pub(crate) log: Log<'a>,
 }
 
 impl<'a> std::ops::Deref for OutputCtx<'a> {
@@ -787,12 +848,18 @@ impl OutputCtx<'_> {
     pub fn report(&mut self, key: &str, v: impl Into<serde_json::Value>) {
         self.reports.insert(key.to_string(), v.into());
     }
+
+    /// Writes a line to the run's log (`DIR/log.txt`), with the time and the component.
+    pub fn log(&mut self, level: LogLevel, message: impl Into<String>) {
+        self.log.push(level, message);
+    }
 }
 
 /// Given to [`Component::update`].
 pub struct UpdateCtx<'a> {
     pub(crate) inputs: Inputs<'a>,
     pub(crate) reports: &'a mut Reports,
+    pub(crate) log: Log<'a>,
 }
 
 impl<'a> std::ops::Deref for UpdateCtx<'a> {
@@ -807,12 +874,18 @@ impl UpdateCtx<'_> {
     pub fn report(&mut self, key: &str, v: impl Into<serde_json::Value>) {
         self.reports.insert(key.to_string(), v.into());
     }
+
+    /// Writes a line to the run's log.
+    pub fn log(&mut self, level: LogLevel, message: impl Into<String>) {
+        self.log.push(level, message);
+    }
 }
 
 /// Given to [`Component::finish`].
 pub struct FinishCtx<'a> {
     pub(crate) time: Time,
     pub(crate) reports: &'a mut Reports,
+    pub(crate) log: Log<'a>,
 }
 
 impl FinishCtx<'_> {
@@ -824,5 +897,10 @@ impl FinishCtx<'_> {
     /// Reports a scalar result.
     pub fn report(&mut self, key: &str, v: impl Into<serde_json::Value>) {
         self.reports.insert(key.to_string(), v.into());
+    }
+
+    /// Writes a line to the run's log.
+    pub fn log(&mut self, level: LogLevel, message: impl Into<String>) {
+        self.log.push(level, message);
     }
 }

@@ -33,7 +33,7 @@
 //! Nothing here reads a clock or iterates a hash map: the same model and seed give
 //! the same sequence of values on every run and machine.
 
-use crate::component::{Around, FinishCtx, Inputs, OutputCtx, Reports, StepError, UpdateCtx};
+use crate::component::{Around, FinishCtx, Inputs, Log, LogLine, OutputCtx, Reports, StepError, UpdateCtx};
 use crate::error::Error;
 use crate::graph::build::Model;
 use crate::time::Time;
@@ -127,6 +127,8 @@ pub struct Simulation {
     next_due: Vec<u64>,
     due: Vec<bool>,
     reports: Vec<Reports>,
+    /// What components wrote to the run's log, in order.
+    log: Vec<LogLine>,
     step: u64,
     phase: Phase,
     component_steps: u64,
@@ -155,6 +157,7 @@ impl Simulation {
             next_due: vec![0; n],
             due: vec![false; n],
             reports: vec![Reports::new(); n],
+            log: Vec::new(),
             model,
             step: 0,
             phase: Phase::Inputs,
@@ -354,6 +357,11 @@ impl Simulation {
                 outputs: outs,
                 written: wouts,
                 reports: &mut self.reports[bi],
+                log: Log {
+                    lines: &mut self.log,
+                    component: &block.path,
+                    time: t,
+                },
             };
             let r = catch(|| block.comp.output(&mut ctx), "output");
             let violation = ctx.inputs.violation();
@@ -446,6 +454,11 @@ impl Simulation {
             let mut ctx = UpdateCtx {
                 inputs,
                 reports: &mut self.reports[bi],
+                log: Log {
+                    lines: &mut self.log,
+                    component: &block.path,
+                    time: t,
+                },
             };
             catch(|| block.comp.update(&mut ctx), "update").map_err(|e| Error::Component {
                 time: t,
@@ -526,9 +539,18 @@ impl Simulation {
             self.finished = true;
             for (b, r) in self.model.blocks.iter_mut().zip(&mut self.reports) {
                 // A panic in `finish` loses only that block's final reports.
+                let log = &mut self.log;
                 let _ = catch(
                     || {
-                        b.comp.finish(&mut FinishCtx { time: t, reports: r });
+                        b.comp.finish(&mut FinishCtx {
+                            time: t,
+                            reports: r,
+                            log: Log {
+                                lines: log,
+                                component: &b.path,
+                                time: t,
+                            },
+                        });
                         Ok(())
                     },
                     "finish",
@@ -562,6 +584,16 @@ impl Simulation {
             .filter(|(_, r)| !r.is_empty())
             .map(|(b, r)| (b.path.clone(), r.clone()))
             .collect()
+    }
+
+    /// The run's log so far (what components wrote with `ctx.log`).
+    pub fn log(&self) -> &[LogLine] {
+        &self.log
+    }
+
+    /// Takes the log lines written so far (a long run's writer drains them as it goes).
+    pub fn take_log(&mut self) -> Vec<LogLine> {
+        std::mem::take(&mut self.log)
     }
 
     /// The whole simulation state: the step and where in it, every component's state,

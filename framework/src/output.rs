@@ -83,6 +83,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 fn is_run_file(name: &str) -> bool {
     name == "record"
         || name == "summary.json"
+        || name == "log.txt"
         || name.ends_with(".png")
         || name.ends_with(".svg")
         || (name.starts_with('.') && name.ends_with(".partial"))

@@ -177,11 +177,23 @@ pub trait PluginLoader: Send + Sync {
     fn load(&self, path: &Path) -> Result<Vec<Arc<dyn KindFactory>>, String>;
 }
 
+/// Makes kinds out of files a graph names (`kind: "fmu", path: "gain.fmu"`): one
+/// kind per file, with its own ports, parameters and defaults (the `shipland-fmi`
+/// crate provides the FMU one).
+pub trait FileKindLoader: Send + Sync {
+    /// One line for listings: what files of this kind are.
+    fn summary(&self) -> String;
+    /// The kind of the file at `path` (read once per process and content, kept).
+    /// Its name must be unique for the file's content, e.g. `fmu:gain.fmu@1a2b3c4d`.
+    fn load(&self, path: &Path) -> Result<Arc<dyn KindFactory>, String>;
+}
+
 /// Kinds by name, iterated in name order.
 #[derive(Clone, Default)]
 pub struct Registry {
     kinds: BTreeMap<String, Arc<dyn KindFactory>>,
     plugins: Option<Arc<dyn PluginLoader>>,
+    file_kinds: BTreeMap<String, Arc<dyn FileKindLoader>>,
 }
 
 impl Registry {
@@ -253,6 +265,55 @@ impl Registry {
                 }
                 out.kinds.insert(k.name().to_string(), k);
             }
+        }
+        Ok(out)
+    }
+
+    /// Lets graph entries of kind `kind` name a file (`path: "…"`) that `loader`
+    /// makes a kind of.
+    pub fn set_file_kind(&mut self, kind: &str, loader: Arc<dyn FileKindLoader>) -> &mut Self {
+        self.file_kinds.insert(kind.to_string(), loader);
+        self
+    }
+
+    /// The kinds made from files, by the name entries use (`fmu`), with their loaders.
+    pub fn file_kinds(&self) -> impl Iterator<Item = (&str, &Arc<dyn FileKindLoader>)> {
+        self.file_kinds.iter().map(|(k, l)| (k.as_str(), l))
+    }
+
+    pub fn is_file_kind(&self, kind: &str) -> bool {
+        self.file_kinds.contains_key(kind)
+    }
+
+    /// The kind made from file `path` by the loader of `kind`, named where `loc` is.
+    pub fn load_file_kind(&self, kind: &str, path: &Path, loc: &Loc) -> Result<Arc<dyn KindFactory>, crate::Error> {
+        let loader = self.file_kinds.get(kind).ok_or_else(|| {
+            crate::Error::invalid(
+                Some(loc.clone()),
+                format!("kind `{kind}` takes no `path`; only {} do", {
+                    let names: Vec<String> = self.file_kinds.keys().map(|k| format!("`{k}`")).collect();
+                    if names.is_empty() {
+                        "file kinds (none here)".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                }),
+            )
+        })?;
+        loader
+            .load(path)
+            .map_err(|m| crate::Error::invalid(Some(loc.clone()), format!("{kind} {}: {m}", path.display())))
+    }
+
+    /// This registry with the kinds made from files `files` (kind, file, where named).
+    pub fn with_file_kinds(&self, files: &[(String, PathBuf, Loc)]) -> Result<Registry, crate::Error> {
+        if files.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut out = self.clone();
+        for (kind, path, loc) in files {
+            let k = self.load_file_kind(kind, path, loc)?;
+            out.kinds.insert(k.name().to_string(), k);
         }
         Ok(out)
     }

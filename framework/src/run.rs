@@ -215,6 +215,60 @@ pub struct Summary {
     /// Scalar results reported by components, by component path.
     pub results: BTreeMap<String, BTreeMap<String, serde_json::Value>>,
     pub error: Option<String>,
+    /// What components wrote to the run's log (`log.txt`), when they wrote anything.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub log: Option<LogSummary>,
+}
+
+/// The run's log file and what is in it.
+#[derive(Debug, Serialize)]
+pub struct LogSummary {
+    pub file: String,
+    pub lines: usize,
+    pub warnings: usize,
+    pub errors: usize,
+    /// The first warning or error lines, as written in the file.
+    pub first: Vec<String>,
+}
+
+/// Writes the run's log lines to `DIR/log.txt`, one per line; `None` when there are none.
+fn write_log(dir: &Path, lines: &[crate::component::LogLine]) -> Result<Option<LogSummary>, Error> {
+    use crate::component::LogLevel;
+    if lines.is_empty() {
+        // Not a log of an earlier run of the graph in the same folder.
+        let old = dir.join("log.txt");
+        match std::fs::remove_file(&old) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io("remove", &old)(e)),
+            _ => {}
+        }
+        return Ok(None);
+    }
+    let mut text = String::new();
+    for l in lines {
+        // One line each: a message's own line breaks are shown as `⏎`.
+        text.push_str(&l.to_string().replace('\n', " ⏎ "));
+        text.push('\n');
+    }
+    if lines.len() >= crate::component::Log::MAX_LINES {
+        text.push_str(&format!(
+            "(the log holds at most {} lines; later ones were not kept)\n",
+            crate::component::Log::MAX_LINES
+        ));
+    }
+    crate::output::write_atomic(&dir.join("log.txt"), text.as_bytes())?;
+    let count = |lv: LogLevel| lines.iter().filter(|l| l.level == lv).count();
+    Ok(Some(LogSummary {
+        file: "log.txt".into(),
+        lines: lines.len(),
+        warnings: count(LogLevel::Warning),
+        errors: count(LogLevel::Error),
+        first: lines
+            .iter()
+            .filter(|l| l.level >= LogLevel::Warning)
+            .take(5)
+            .map(|l| l.to_string().replace('\n', " ⏎ "))
+            .collect(),
+    }))
 }
 
 #[derive(Debug, Serialize)]
@@ -299,7 +353,9 @@ fn record_run(sim: &mut Simulation, graph_file: &Path, dir: &Path, body: &mut Bo
         StopReason::Signal(_) => "signal",
         StopReason::Error(_) => "error",
     };
+    let log = write_log(dir, &sim.take_log())?;
     let summary = Summary {
+        log,
         graph: name,
         graph_file: graph_file.display().to_string(),
         seed,

@@ -8,7 +8,7 @@
 //! declared as feedthrough.
 
 use crate::component::{
-    Around, Component, Declaration, FinishCtx, InputMap, Inputs, OutputCtx, Reports, StepError, UpdateCtx,
+    Around, Component, Declaration, FinishCtx, InputMap, Inputs, Log, LogLine, OutputCtx, Reports, StepError, UpdateCtx,
 };
 use crate::time::{Rate, Time};
 use crate::value::Value;
@@ -24,6 +24,8 @@ pub struct Standalone {
     written: Vec<u64>,
     map: InputMap,
     reports: Reports,
+    log: Vec<LogLine>,
+    path: String,
 }
 
 impl Standalone {
@@ -48,7 +50,15 @@ impl Standalone {
             rate,
             map,
             reports: Reports::new(),
+            log: Vec::new(),
+            path: String::new(),
         }
+    }
+
+    /// Names the component in its log lines (its path in the host's graph).
+    pub fn with_path(mut self, path: &str) -> Standalone {
+        self.path = path.to_string();
+        self
     }
 
     pub fn declaration(&self) -> &Declaration {
@@ -83,6 +93,16 @@ impl Standalone {
         self.values[self.decl.inputs.len() + j] = v;
     }
 
+    /// Takes the log lines written since the last call.
+    pub fn take_log(&mut self) -> Vec<LogLine> {
+        std::mem::take(&mut self.log)
+    }
+
+    /// Whether log lines were written since the last [`Standalone::take_log`].
+    pub fn has_log(&self) -> bool {
+        !self.log.is_empty()
+    }
+
     /// Whether reports were made since the last [`Standalone::take_reports`].
     pub fn has_reports(&self) -> bool {
         !self.reports.is_empty()
@@ -112,6 +132,11 @@ impl Standalone {
             outputs: outs,
             written: wouts,
             reports: &mut self.reports,
+            log: Log {
+                lines: &mut self.log,
+                component: &self.path,
+                time,
+            },
         };
         self.comp.output(&mut ctx)?;
         if let Some(i) = ctx.inputs.violation() {
@@ -137,6 +162,11 @@ impl Standalone {
         let mut ctx = UpdateCtx {
             inputs,
             reports: &mut self.reports,
+            log: Log {
+                lines: &mut self.log,
+                component: &self.path,
+                time,
+            },
         };
         self.comp.update(&mut ctx)
     }
@@ -146,6 +176,11 @@ impl Standalone {
         self.comp.finish(&mut FinishCtx {
             time,
             reports: &mut self.reports,
+            log: Log {
+                lines: &mut self.log,
+                component: &self.path,
+                time,
+            },
         });
     }
 

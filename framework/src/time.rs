@@ -15,7 +15,7 @@ use std::fmt;
 pub const NANOS_PER_SEC: u64 = 1_000_000_000;
 
 /// A point in simulated time, in integer nanoseconds since the start of the run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Time(pub u64);
 
 impl Time {

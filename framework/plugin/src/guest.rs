@@ -5,7 +5,7 @@
 
 use crate::abi::{self, CallArgs, PluginTable, RBuf};
 use crate::codec::{self, Buffers, Reader};
-use crate::wire::{BuildReply, BuildRequest, KindInfo, WireKindError};
+use crate::wire::{BuildReply, BuildRequest, KindInfo, Said, WireKindError};
 use shipland_framework::component::Builder;
 use shipland_framework::registry::{KindError, KindFactory, Registry};
 use shipland_framework::standalone::Standalone;
@@ -205,7 +205,7 @@ unsafe extern "C" fn build(k: u32, request: *const u8, len: usize, out: *mut RBu
                     files,
                 };
                 let instance = Box::new(Instance {
-                    sa: Standalone::new(comp, decl, rate),
+                    sa: Standalone::new(comp, decl, rate).with_path(&req.path),
                     in_types,
                     ft_inputs,
                     out_types,
@@ -301,7 +301,20 @@ fn write_outputs(it: &mut Instance, a: &mut CallArgs) -> Result<(), String> {
 }
 
 fn status(it: &mut Instance) -> i32 {
-    if it.sa.has_reports() { abi::OK_REPORTS } else { abi::OK }
+    if it.sa.has_reports() || it.sa.has_log() {
+        abi::OK_REPORTS
+    } else {
+        abi::OK
+    }
+}
+
+/// The reports and log lines made since the last take, as JSON.
+fn said(it: &mut Instance) -> Result<Vec<u8>, String> {
+    let said = Said {
+        reports: it.sa.take_reports(),
+        log: it.sa.take_log().into_iter().map(|l| (l.level, l.message)).collect(),
+    };
+    serde_json::to_vec(&said).map_err(|e| e.to_string())
 }
 
 unsafe extern "C" fn output(inst: *mut c_void, args: *mut CallArgs, err: *mut RBuf) -> i32 {
@@ -332,10 +345,7 @@ unsafe extern "C" fn finish(inst: *mut c_void, time_ns: u64, out: *mut RBuf) -> 
         // SAFETY: per the ABI, `inst` is live.
         let it = unsafe { &mut *inst.cast::<Instance>() };
         it.sa.finish(Time(time_ns));
-        put(
-            out,
-            serde_json::to_vec(&it.sa.take_reports()).map_err(|e| e.to_string())?,
-        );
+        put(out, said(it)?);
         Ok(abi::OK)
     })
 }
@@ -344,10 +354,7 @@ unsafe extern "C" fn take_reports(inst: *mut c_void, out: *mut RBuf) -> i32 {
     guarded(out, || {
         // SAFETY: per the ABI, `inst` is live.
         let it = unsafe { &mut *inst.cast::<Instance>() };
-        put(
-            out,
-            serde_json::to_vec(&it.sa.take_reports()).map_err(|e| e.to_string())?,
-        );
+        put(out, said(it)?);
         Ok(abi::OK)
     })
 }

@@ -9,7 +9,7 @@
 
 use crate::abi::{self, CallArgs, Entry, PluginTable, RBuf};
 use crate::codec::{self, Buffers, Layout, Reader};
-use crate::wire::{BuildReply, BuildRequest, KindInfo, WireKindError};
+use crate::wire::{BuildReply, BuildRequest, KindInfo, Said, WireKindError};
 use shipland_framework::component::{
     AnyValue, Builder, Component, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx,
 };
@@ -457,12 +457,7 @@ impl PluginComponent {
     }
 
     /// The error of a failed call, or the reports of a call that made some.
-    fn status(
-        &self,
-        code: i32,
-        err: RBuf,
-        call: &str,
-    ) -> Result<Option<shipland_framework::component::Reports>, StepError> {
+    fn status(&self, code: i32, err: RBuf, call: &str) -> Result<Option<Said>, StepError> {
         match code {
             abi::OK => Ok(None),
             abi::OK_REPORTS => {
@@ -478,7 +473,7 @@ impl PluginComponent {
                 }
                 serde_json::from_slice(&text)
                     .map(Some)
-                    .map_err(|e| StepError(format!("its reports do not parse: {e}")))
+                    .map_err(|e| StepError(format!("its reports and log lines do not parse: {e}")))
             }
             abi::PANICKED => Err(StepError(format!(
                 "panicked in {call}() (plugin kind `{}`, {}): {}",
@@ -519,8 +514,13 @@ impl Component for PluginComponent {
                 r.skip(ty);
             }
         }
-        for (k, v) in reports.into_iter().flatten() {
-            ctx.report(&k, v);
+        if let Some(said) = reports {
+            for (k, v) in said.reports {
+                ctx.report(&k, v);
+            }
+            for (level, m) in said.log {
+                ctx.log(level, m);
+            }
         }
         Ok(())
     }
@@ -536,8 +536,13 @@ impl Component for PluginComponent {
         let mut err = RBuf::EMPTY;
         // SAFETY: the instance is live; the buffers in `args` outlive the call.
         let code = unsafe { (self.lib.table.update)(self.inst, &mut args, &mut err) };
-        for (k, v) in self.status(code, err, "update")?.into_iter().flatten() {
-            ctx.report(&k, v);
+        if let Some(said) = self.status(code, err, "update")? {
+            for (k, v) in said.reports {
+                ctx.report(&k, v);
+            }
+            for (level, m) in said.log {
+                ctx.log(level, m);
+            }
         }
         Ok(())
     }
@@ -547,19 +552,22 @@ impl Component for PluginComponent {
         // SAFETY: the instance is live; `out` is writable.
         let code = unsafe { (self.lib.table.finish)(self.inst, ctx.time().nanos(), &mut out) };
         let text = self.lib.take(out);
-        let reports: Result<shipland_framework::component::Reports, String> = if code == abi::OK {
+        let reports: Result<Said, String> = if code == abi::OK {
             serde_json::from_slice(&text).map_err(|e| format!("its final reports do not parse: {e}"))
         } else {
             Err(format!("finish() failed: {}", String::from_utf8_lossy(&text)))
         };
         match reports {
-            Ok(r) => {
-                for (k, v) in r {
+            Ok(said) => {
+                for (k, v) in said.reports {
                     ctx.report(&k, v);
                 }
+                for (level, m) in said.log {
+                    ctx.log(level, m);
+                }
             }
-            // FinishCtx cannot fail: the failure is reported, not lost.
-            Err(m) => ctx.report("plugin_error", m),
+            // FinishCtx cannot fail: the failure goes to the run's log, not lost.
+            Err(m) => ctx.log(shipland_framework::component::LogLevel::Error, m),
         }
     }
 

@@ -31,6 +31,14 @@ pub struct BuildRequest {
     pub params: String,
 }
 
+/// What a call said besides its outputs: reports, and lines for the run's log
+/// (`take_reports` and `finish` give it).
+#[derive(Serialize, Deserialize, Default)]
+pub struct Said {
+    pub reports: shipland_framework::component::Reports,
+    pub log: Vec<(shipland_framework::component::LogLevel, String)>,
+}
+
 /// Why a kind refused to build (the framework's `KindError`, as data).
 #[derive(Serialize, Deserialize)]
 pub enum WireKindError {

@@ -274,6 +274,26 @@ fn flatten_with(def: &GraphDef, sources: Sources, registry: &Registry, opts: &Lo
         *reg.borrow_mut() = next;
         Ok(path)
     };
+    let file_kinds = |kind: &str,
+                      file: Option<&super::def::Located<String>>,
+                      base: &Path,
+                      loc: &Loc|
+     -> Result<Option<(String, PathBuf)>, Error> {
+        let Some(f) = file else {
+            if reg.borrow().is_file_kind(kind) {
+                return Err(Error::invalid(
+                    Some(loc.clone()),
+                    format!("kind `{kind}` is made from a file: add `path: \"…\"`, the file relative to this graph"),
+                ));
+            }
+            return Ok(None);
+        };
+        let path = super::loader::normalise(&base.join(&f.value));
+        let k = reg.borrow().load_file_kind(kind, &path, &f.loc)?;
+        let name = k.name().to_string();
+        reg.borrow_mut().register_factory(k);
+        Ok(Some((name, path)))
+    };
     let loader = opts.loader();
     flatten(
         def,
@@ -284,6 +304,7 @@ fn flatten_with(def: &GraphDef, sources: Sources, registry: &Registry, opts: &Lo
             loader: loader.as_ref(),
             prefix: opts.prefix.as_deref(),
             plugins: &plugins,
+            file_kinds: &file_kinds,
         },
     )
 }
@@ -295,7 +316,9 @@ pub fn build(flat: Flat, registry: &Registry) -> Result<Model, Error> {
 
 /// Builds a flattened graph with the caller's base rate, stop, seed and record.
 pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result<Model, Error> {
-    let registry = &registry.with_plugins(&flat.plugins)?;
+    let registry = &registry
+        .with_plugins(&flat.plugins)?
+        .with_file_kinds(&flat.file_kinds)?;
     let top_loc = Loc::whole(flat.place.clone());
     let base_ns = match (opts.base_step_ns, opts.base_rate_hz.or(flat.base_rate_hz)) {
         (Some(ns), _) if ns > 0 => ns,

@@ -62,10 +62,12 @@ pub enum GraphRef {
 /// What an entry instantiates.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EntryWhat {
-    /// A registered kind, with an optional parameter file under its `params`.
+    /// A registered kind, with an optional parameter file under its `params`, and
+    /// for a file kind (`fmu`) the file it is made of.
     Kind {
         kind: String,
         params_file: Option<Located<String>>,
+        file: Option<Located<String>>,
     },
     /// A subgraph; `params` are then overrides inside it (`{"inner.param": value}`).
     Graph(Located<GraphRef>),
@@ -99,6 +101,17 @@ impl EntryDef {
 
     pub fn per_copy(&mut self, overrides: Vec<String>) -> &mut Self {
         self.per_copy = overrides.into_iter().map(ParamSrc::generated).collect();
+        self
+    }
+
+    /// The file a file kind is made of (`fmu`: the FMU), relative to the graph's folder.
+    pub fn path(&mut self, path: &str) -> &mut Self {
+        if let EntryWhat::Kind { file, .. } = &mut self.what {
+            *file = Some(Located {
+                value: path.to_string(),
+                loc: self.loc.clone(),
+            });
+        }
         self
     }
 
@@ -179,6 +192,7 @@ impl GraphDef {
             EntryWhat::Kind {
                 kind: kind.to_string(),
                 params_file: None,
+                file: None,
             },
             ParamSrc::generated(params),
         )

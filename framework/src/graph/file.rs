@@ -105,6 +105,10 @@ pub struct EntrySpec<'a> {
     /// A subgraph file, relative to this file.
     #[serde(default)]
     pub graph: Option<String>,
+    /// The file a file kind is made of (`kind: "fmu", path: "gain.fmu"`), relative
+    /// to this file.
+    #[serde(default)]
+    pub path: Option<String>,
     #[serde(default)]
     pub rate_hz: Option<f64>,
     /// A RON file of parameters under `params` (relative to this file).
@@ -166,13 +170,17 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
                     value: p.clone(),
                     loc: src.find_quoted(p, 0),
                 }),
+                file: e.path.as_ref().map(|p| Located {
+                    value: p.clone(),
+                    loc: src.find_quoted(p, 0),
+                }),
             },
             (None, Some(graph)) => {
-                if e.rate_hz.is_some() || e.params_file.is_some() {
+                if e.rate_hz.is_some() || e.params_file.is_some() || e.path.is_some() {
                     return Err(Error::invalid(
                         Some(loc),
                         format!(
-                            "subgraph `{}`: `rate_hz` and `params_file` belong to its components; set them inside {graph}",
+                            "subgraph `{}`: `rate_hz`, `params_file` and `path` belong to its components; set them inside {graph}",
                             e.name
                         ),
                     ));

@@ -166,6 +166,8 @@ pub struct Flat {
     pub place: String,
     /// The plugin libraries the graphs named, resolved, with where each was named.
     pub plugins: Vec<(PathBuf, Loc)>,
+    /// The files file kinds are made of: (entry kind, file, where named).
+    pub file_kinds: Vec<(String, PathBuf, Loc)>,
 }
 
 /// An override of parameters of the leaves matching `pattern` (a full path, `*` allowed).
@@ -202,6 +204,12 @@ pub type DefaultsOf<'r> = &'r dyn Fn(&str) -> Option<String>;
 /// so that its kinds are known before any parameter is read; gives its path.
 pub type PluginsOf<'r> = &'r dyn Fn(&Located<String>, &Path) -> Result<PathBuf, Error>;
 
+/// For an entry of kind `kind` with file `file` (relative to the graph's folder),
+/// written at `loc`: the name of the kind made from the file (loaded, so that its
+/// defaults are known), or `None` for an ordinary kind without a file.
+pub type FileKindsOf<'r> =
+    &'r dyn Fn(&str, Option<&Located<String>>, &Path, &Loc) -> Result<Option<(String, PathBuf)>, Error>;
+
 /// What flattening needs besides the graph.
 pub struct FlattenOptions<'a> {
     /// `--set` overrides, applied last.
@@ -211,12 +219,15 @@ pub struct FlattenOptions<'a> {
     /// A path to put the whole graph under (`uav`), or none.
     pub prefix: Option<&'a str>,
     pub plugins: PluginsOf<'a>,
+    pub file_kinds: FileKindsOf<'a>,
 }
 
 struct Ctx<'s> {
     defaults: DefaultsOf<'s>,
     plugins: PluginsOf<'s>,
     loaded: Vec<(PathBuf, Loc)>,
+    file_kinds: FileKindsOf<'s>,
+    files: Vec<(String, PathBuf, Loc)>,
     loader: &'s dyn Loader,
     sources: Sources,
     leaves: Vec<Leaf>,
@@ -251,6 +262,8 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
         defaults: opts.defaults,
         plugins: opts.plugins,
         loaded: Vec::new(),
+        file_kinds: opts.file_kinds,
+        files: Vec::new(),
         loader: opts.loader,
         sources,
         leaves: Vec::new(),
@@ -325,6 +338,7 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
         sources: ctx.sources,
         place: def.place.clone(),
         plugins: ctx.loaded,
+        file_kinds: ctx.files,
     })
 }
 
@@ -523,7 +537,18 @@ fn flatten_def(
             };
             let per_copy = entry.per_copy.get(ci);
             let item = match &entry.what {
-                EntryWhat::Kind { kind, params_file } => {
+                EntryWhat::Kind {
+                    kind,
+                    params_file,
+                    file,
+                } => {
+                    let made = (ctx.file_kinds)(kind, file.as_ref(), &def.base_dir, &entry.loc)?;
+                    if let (Some((_, path)), Some(f)) = (&made, file)
+                        && !ctx.files.iter().any(|(_, p, _)| p == path)
+                    {
+                        ctx.files.push((kind.clone(), path.clone(), f.loc.clone()));
+                    }
+                    let kind = made.as_ref().map_or(kind.as_str(), |(name, _)| name.as_str());
                     let leaf = leaf_of(
                         ctx,
                         def,

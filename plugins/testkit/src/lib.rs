@@ -8,7 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 use shipland_plugin::framework::component::{
-    Builder, Bytes, Component, FinishCtx, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
+    Builder, Bytes, Component, FinishCtx, InputPort, LogLevel, Message, OutputCtx, OutputPort, StepError, UpdateCtx,
+    Vec3,
 };
 use shipland_plugin::framework::registry::{Kind, defaults_of};
 use shipland_plugin::framework::rng::RngStream;
@@ -240,6 +241,7 @@ impl Component for Accumulate {
         self.state.count += 1;
         if self.state.count == 10 {
             ctx.report("kit.tenth_update_step", ctx.step());
+            ctx.log(LogLevel::Warning, format!("tenth update, at step {}", ctx.step()));
         }
         Ok(())
     }
