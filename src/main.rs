@@ -201,6 +201,7 @@ enum Command {
 fn registry() -> Registry {
     let mut r = shipland_components::registry();
     r.set_plugin_loader(std::sync::Arc::new(shipland_plugin::host::Loader::new()));
+    r.set_file_kind("fmu", std::sync::Arc::new(shipland_fmi::FmuLoader));
     r
 }
 
@@ -514,6 +515,9 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                         if let Some(k) = reg.get(name) {
                             println!("{name:<20} {} ({})", k.summary(), k.origin());
                         }
+                    }
+                    for (name, l) in reg.file_kinds() {
+                        println!("{name:<20} {} (built in; one kind per file)", l.summary());
                     }
                 }
                 Some(name) => {

@@ -23,6 +23,28 @@ impl Unpacked {
     pub fn dir(&self) -> &Path {
         &self.dir
     }
+
+    /// Keeps the folder until the process exits (then removes it): for an FMU whose
+    /// instances may read their resources at any time.
+    pub fn keep_until_exit(self) -> PathBuf {
+        static KEPT: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+        static HOOK: std::sync::Once = std::sync::Once::new();
+        extern "C" fn remove_kept() {
+            if let Ok(dirs) = KEPT.lock() {
+                for d in dirs.iter() {
+                    let _ = std::fs::remove_dir_all(d);
+                }
+            }
+        }
+        // SAFETY: registering a plain function with atexit.
+        HOOK.call_once(|| unsafe {
+            libc::atexit(remove_kept);
+        });
+        let dir = self.dir.clone();
+        KEPT.lock().unwrap_or_else(|p| p.into_inner()).push(dir.clone());
+        std::mem::forget(self);
+        dir
+    }
 }
 
 impl Drop for Unpacked {
@@ -107,7 +129,10 @@ pub fn unpack(bytes: &[u8]) -> Result<Unpacked, String> {
     let mut plan = Vec::with_capacity(zip.len());
     for i in 0..zip.len() {
         let f = zip.by_index_raw(i).map_err(|e| format!("its entry number {i} cannot be read: {e}"))?;
-        let name = f.name().to_string();
+        let name = f
+            .name()
+            .map_err(|e| format!("its entry number {i} has an unreadable name: {e}"))?
+            .to_string();
         if f.is_symlink() {
             return Err(format!("its entry `{name}` is a symbolic link; refusing to unpack it"));
         }
@@ -186,7 +211,7 @@ mod tests {
         }
         assert_eq!(
             model_description(b"not a zip").unwrap_err(),
-            "it is not a readable zip archive (invalid Zip archive: Invalid zip header)"
+            "it is not a readable zip archive (invalid Zip archive: Could not find EOCD)"
         );
         assert!(model_description(&archive(&[("x", b"")])).unwrap_err().starts_with("it holds no modelDescription.xml"));
     }

@@ -612,7 +612,7 @@ mod tests {
             parse("<fmiModelDescription fmiVersion=\"1.0\" guid=\"x\"/>").unwrap_err().to_string(),
             "modelDescription.xml:1: fmiVersion=\"1.0\": shipland imports FMI 2.0 and FMI 3.0 co-simulation FMUs; export this one as FMI 2.0 or 3.0"
         );
-        let e = parse("<fmiModelDescription fmiVersion=\"2.0\"\n guid=\"x\">\n<ModelVariables>").unwrap_err();
+        let e = parse("<fmiModelDescription fmiVersion=\"2.0\"\n guid=\"x\">\n<ModelVariables a=b/></fmiModelDescription>").unwrap_err();
         assert!(e.to_string().starts_with("modelDescription.xml:3: not well-formed XML"), "{e}");
         assert_eq!(
             parse("<a/>").unwrap_err().to_string(),
