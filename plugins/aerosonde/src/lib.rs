@@ -1,0 +1,47 @@
+//! shipland's second UAV: the Aerosonde with six degrees of freedom and its
+//! successive-loop-closure autopilot, from Beard & McLain, *Small Unmanned Aircraft:
+//! Theory and Practice* (Princeton, 2012), chapters 3–6 and appendix E.
+//!
+//! - [`airframe`]: kind `aerosonde_airframe` (100 Hz): the rigid body (position,
+//!   quaternion attitude, body velocity and rates), the forces and moments of
+//!   chapter 4, servos with lag, rate and deflection limits, the engine, the stall flag.
+//! - [`autopilot`]: kind `aerosonde_autopilot` (100 Hz): roll, yaw damper, pitch,
+//!   climb rate and airspeed loops (chapter 6) behind the commands the point-mass
+//!   autopilot takes (turn rate, climb rate, airspeed, `cmd_seq`, engine cut), with its
+//!   lost-link behaviour.
+//!
+//! A typical wiring (`models/uav/aerosonde_uav.ron`): autopilot.{delta_e, delta_a,
+//! delta_r, delta_t} → airframe, airframe.{airspeed, euler, body_rates, alpha,
+//! velocity, position, surfaces, throttle} → autopilot. The airframe's outputs are its
+//! state, so the loop is not algebraic.
+//!
+//! Use: [`register`] adds the two kinds to a registry. The crate is meant to become a
+//! run-time plugin: its public surface is that function and the kinds with their
+//! parameters.
+
+#![forbid(unsafe_code)]
+pub mod airframe;
+pub mod autopilot;
+mod forces;
+pub mod params;
+mod rigid_body;
+mod trim;
+
+#[cfg(test)]
+mod tests;
+
+use shipland_framework::registry::Registry;
+
+/// Registers `aerosonde_airframe` and `aerosonde_autopilot`.
+///
+/// ```
+/// let mut registry = shipland_framework::registry::Registry::new();
+/// shipland_aerosonde::register(&mut registry);
+/// let names: Vec<&str> = registry.names().collect();
+/// assert_eq!(names, ["aerosonde_airframe", "aerosonde_autopilot"]);
+/// ```
+pub fn register(registry: &mut Registry) {
+    registry
+        .register::<airframe::AerosondeAirframe>()
+        .register::<autopilot::AerosondeAutopilot>();
+}

@@ -1,0 +1,73 @@
+//! The Aerosonde subgraph driven from outside through the driver calls, as a ground
+//! station would: a constant airspeed command of 24 m/s and a turn-rate command
+//! that changes every 15 s, `cmd_seq` counting at the 20 Hz of the path-following
+//! link. It stays in controlled flight for 120 s.
+
+use shipland_framework::exec::{NoObserver, Simulation};
+use shipland_framework::graph::build::{LoadOptions, StopChoice, load};
+use shipland_framework::value::Value;
+use std::path::PathBuf;
+
+#[test]
+fn commanded_at_24_mps_with_turns_it_stays_in_controlled_flight_for_120_s() {
+    let mut registry = shipland_components::registry();
+    shipland_aerosonde::register(&mut registry);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/uav/aerosonde_uav.ron");
+    let opts = LoadOptions {
+        base_rate_hz: Some(100.0),
+        stop: StopChoice::None,
+        prefix: Some("uav".into()),
+        seed: Some(7),
+        ..LoadOptions::default()
+    };
+    let mut sim = Simulation::new(load(&path, &registry, &opts).unwrap());
+    let m = sim.model();
+    let input = |n: &str| m.input(n).unwrap_or_else(|| panic!("no input {n}"));
+    let output = |n: &str| m.output(n).unwrap_or_else(|| panic!("no output {n}"));
+    let (turn, climb, speed, seq, wind) = (
+        input("turn_rate_cmd"),
+        input("climb_rate_cmd"),
+        input("airspeed_cmd"),
+        input("cmd_seq"),
+        input("wind"),
+    );
+    let (position, airspeed, euler) = (output("position"), output("airspeed"), output("euler"));
+    let stalled = sim.model().signal("uav/airframe.stalled").unwrap();
+    let vec3 = |v: &Value| match v {
+        Value::Vec3(x) => *x,
+        v => panic!("{v:?}"),
+    };
+    // Turn-rate schedule [rad/s]: left, straight, right at the bank limit, left, …
+    let schedule = [0.1, 0.0, -0.3, 0.05, 0.0, 0.15, -0.1, 0.0];
+    let (mut h_min, mut h_max, mut phi_max, mut v_dev): (f64, f64, f64, f64) = (f64::MAX, f64::MIN, 0.0, 0.0);
+    for n in 0..12_000u64 {
+        let t = n as f64 * 0.01;
+        if n % 5 == 0 {
+            // A new command every 50 ms.
+            sim.set_input(seq, &Value::I64(1 + n as i64 / 5)).unwrap();
+            sim.set_input(turn, &Value::F64(schedule[(t / 15.0) as usize])).unwrap();
+            sim.set_input(climb, &Value::F64(0.0)).unwrap();
+            sim.set_input(speed, &Value::F64(24.0)).unwrap();
+            sim.set_input(wind, &Value::Vec3([0.0, 3.0, 0.0])).unwrap();
+        }
+        sim.output().unwrap();
+        let h = vec3(sim.read_output(position))[2];
+        let v = sim.read_output(airspeed).as_f64().unwrap();
+        let phi = vec3(sim.read_output(euler))[0];
+        assert!(h.is_finite() && v.is_finite() && phi.is_finite(), "at {t} s");
+        assert_eq!(sim.read(stalled), &Value::Bool(false), "stalled at {t} s");
+        if t > 10.0 {
+            h_min = h_min.min(h);
+            h_max = h_max.max(h);
+            v_dev = v_dev.max((v - 24.0).abs());
+        }
+        phi_max = phi_max.max(phi.abs());
+        sim.update(&mut NoObserver).unwrap();
+    }
+    // Controlled: the altitude within 2 m of the start's 100 m, the airspeed within
+    // 0.5 m/s of the command once it has settled, the bank within the 30° limit
+    // (and its overshoot) all the way.
+    assert!(h_min > 98.0 && h_max < 102.0, "altitude in [{h_min}, {h_max}]");
+    assert!(v_dev < 0.5, "airspeed off by up to {v_dev} m/s");
+    assert!(phi_max < 32.0_f64.to_radians(), "bank up to {}°", phi_max.to_degrees());
+}
