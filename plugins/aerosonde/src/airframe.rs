@@ -23,7 +23,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
 
 /// Below this airspeed the model refuses to go on (its dimensionless rates divide by Va).
-pub const AIRSPEED_FLOOR_MPS: f64 = 1.0;
+const AIRSPEED_FLOOR_MPS: f64 = 1.0;
 
 /// Indices of the servo state: elevator, aileron, rudder (rad), throttle (0…1).
 const E: usize = 0;

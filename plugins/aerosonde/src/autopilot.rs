@@ -284,7 +284,7 @@ struct Laws {
 /// from its transfer-function coefficients; `models/vehicles/aerosonde_autopilot.ron`
 /// gives each gain's derivation (recomputed and pinned by the crate's tests). Step
 /// responses measured on the shipped airframe at 25 m/s: turn rate 0.15 rad/s within
-/// 5 % in 2.3 s, no overshoot; climb rate 2 m/s within 5 % in 3.6 s, overshoot 0.4 %;
+/// 5 % in 1.9 s, no overshoot; climb rate 2 m/s within 5 % in 3.6 s, overshoot 0.4 %;
 /// airspeed 25 → 22 m/s within 2 % in 4.3 s, overshoot 0.5 %.
 ///
 /// # Commands, the link and the cut

@@ -51,7 +51,7 @@ fn before_any_command_it_holds_its_trim_for_60_s() {
 #[test]
 fn a_turn_rate_step_settles_in_under_3_s_without_overshoot() {
     // 0.15 rad/s (a 21° bank at 25 m/s) from t = 1 s, either way. Measured: the turn
-    // rate within 5 % after 2.3 s, overshoot 0 %, the altitude within 0.12 m.
+    // rate within 5 % after 1.9 s, overshoot 0 %, the altitude within 0.12 m.
     for r_c in [0.15, -0.15] {
         let mut run = closed_loop(
             "()",
