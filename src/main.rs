@@ -511,13 +511,21 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             }
             match kind {
                 None => {
+                    // One sorted list: kinds, and the kinds made from a file.
+                    let mut lines = std::collections::BTreeMap::new();
                     for name in reg.names() {
                         if let Some(k) = reg.get(name) {
-                            println!("{name:<20} {} ({})", k.summary(), k.origin());
+                            lines.insert(name.to_string(), format!("{} ({})", k.summary(), k.origin()));
                         }
                     }
                     for (name, l) in reg.file_kinds() {
-                        println!("{name:<20} {} (built in; one kind per file)", l.summary());
+                        lines.insert(
+                            name.to_string(),
+                            format!("{} (built in; one kind per file)", l.summary()),
+                        );
+                    }
+                    for (name, line) in lines {
+                        println!("{name:<20} {line}");
                     }
                 }
                 Some(name) => {

@@ -194,7 +194,12 @@ pub struct Registry {
     kinds: BTreeMap<String, Arc<dyn KindFactory>>,
     plugins: Option<Arc<dyn PluginLoader>>,
     file_kinds: BTreeMap<String, Arc<dyn FileKindLoader>>,
+    /// Plugins linked into the program, by the name graphs give them.
+    linked: BTreeMap<String, Vec<Arc<dyn KindFactory>>>,
 }
+
+/// The path a linked plugin resolves to (no file: its kinds are in the program).
+const LINKED: &str = "(linked into the program) ";
 
 impl Registry {
     pub fn new() -> Registry {
@@ -220,8 +225,21 @@ impl Registry {
         self
     }
 
+    /// Links plugin `name` into the program: a graph naming it in `plugins` gets the
+    /// kinds `register` adds, without loading a library (for the plugin's own tests,
+    /// or a program built with it).
+    pub fn link_plugin(&mut self, name: &str, register: impl FnOnce(&mut Registry)) -> &mut Self {
+        let mut r = Registry::new();
+        register(&mut r);
+        self.linked.insert(name.to_string(), r.kinds.into_values().collect());
+        self
+    }
+
     /// Where a graph's plugin `name` is (see [`PluginLoader::resolve`]).
     pub fn resolve_plugin(&self, name: &str, base_dir: &Path, loc: &Loc) -> Result<PathBuf, crate::Error> {
+        if self.linked.contains_key(name) {
+            return Ok(PathBuf::from(format!("{LINKED}{name}")));
+        }
         let loader = self.plugins.as_ref().ok_or_else(|| {
             crate::Error::invalid(
                 Some(loc.clone()),
@@ -239,15 +257,24 @@ impl Registry {
         if libs.is_empty() {
             return Ok(self.clone());
         }
-        let loader = self
-            .plugins
-            .clone()
-            .ok_or_else(|| crate::Error::invalid(Some(libs[0].1.clone()), "this program loads no plugins"))?;
         let mut out = self.clone();
         for (path, loc) in libs {
-            let kinds = loader
-                .load(path)
-                .map_err(|m| crate::Error::invalid(Some(loc.clone()), format!("plugin {}: {m}", path.display())))?;
+            let linked = path
+                .to_str()
+                .and_then(|p| p.strip_prefix(LINKED))
+                .and_then(|n| self.linked.get(n));
+            let kinds = match linked {
+                Some(kinds) => kinds.clone(),
+                None => {
+                    let loader = self
+                        .plugins
+                        .clone()
+                        .ok_or_else(|| crate::Error::invalid(Some(loc.clone()), "this program loads no plugins"))?;
+                    loader.load(path).map_err(|m| {
+                        crate::Error::invalid(Some(loc.clone()), format!("plugin {}: {m}", path.display()))
+                    })?
+                }
+            };
             for k in kinds {
                 if let Some(old) = out.kinds.get(k.name()) {
                     if old.origin() == k.origin() {

@@ -82,15 +82,21 @@ fn safe_relative(name: &str) -> Result<PathBuf, String> {
             Component::Normal(s) => out.push(s),
             Component::CurDir => {}
             Component::ParentDir => {
-                return Err(format!("its entry `{name}` climbs out of the archive with `..`; refusing to unpack it"));
+                return Err(format!(
+                    "its entry `{name}` climbs out of the archive with `..`; refusing to unpack it"
+                ));
             }
             Component::RootDir | Component::Prefix(_) => {
-                return Err(format!("its entry `{name}` has an absolute path; refusing to unpack it"));
+                return Err(format!(
+                    "its entry `{name}` has an absolute path; refusing to unpack it"
+                ));
             }
         }
     }
     if name.contains('\\') {
-        return Err(format!("its entry `{name}` has a `\\` in its path; refusing to unpack it"));
+        return Err(format!(
+            "its entry `{name}` has a `\\` in its path; refusing to unpack it"
+        ));
     }
     Ok(out)
 }
@@ -106,7 +112,10 @@ pub fn model_description(bytes: &[u8]) -> Result<String, String> {
         Err(e) => return Err(format!("its modelDescription.xml cannot be read: {e}")),
     };
     if f.size() > 256 << 20 {
-        return Err(format!("its modelDescription.xml is {} bytes; the limit is 256 MiB", f.size()));
+        return Err(format!(
+            "its modelDescription.xml is {} bytes; the limit is 256 MiB",
+            f.size()
+        ));
     }
     let mut text = String::new();
     f.read_to_string(&mut text)
@@ -128,7 +137,9 @@ pub fn unpack(bytes: &[u8]) -> Result<Unpacked, String> {
     let mut total: u64 = 0;
     let mut plan = Vec::with_capacity(zip.len());
     for i in 0..zip.len() {
-        let f = zip.by_index_raw(i).map_err(|e| format!("its entry number {i} cannot be read: {e}"))?;
+        let f = zip
+            .by_index_raw(i)
+            .map_err(|e| format!("its entry number {i} cannot be read: {e}"))?;
         let name = f
             .name()
             .map_err(|e| format!("its entry number {i} has an unreadable name: {e}"))?
@@ -139,7 +150,10 @@ pub fn unpack(bytes: &[u8]) -> Result<Unpacked, String> {
         let rel = safe_relative(&name)?;
         total = total.saturating_add(f.size());
         if total > MAX_UNPACKED {
-            return Err(format!("it unpacks to more than {} GiB; refusing to unpack it", MAX_UNPACKED >> 30));
+            return Err(format!(
+                "it unpacks to more than {} GiB; refusing to unpack it",
+                MAX_UNPACKED >> 30
+            ));
         }
         plan.push((rel, f.is_dir()));
     }
@@ -153,7 +167,9 @@ pub fn unpack(bytes: &[u8]) -> Result<Unpacked, String> {
         if let Some(parent) = dest.parent() {
             std::fs::create_dir_all(parent).map_err(|e| format!("cannot unpack {}: {e}", rel.display()))?;
         }
-        let mut f = zip.by_index(i).map_err(|e| format!("its entry {} cannot be read: {e}", rel.display()))?;
+        let mut f = zip
+            .by_index(i)
+            .map_err(|e| format!("its entry {} cannot be read: {e}", rel.display()))?;
         let mut w = std::fs::File::create(&dest).map_err(|e| format!("cannot unpack {}: {e}", rel.display()))?;
         // The declared size was checked; the copy is bounded by it too.
         let limit = f.size().saturating_add(1);
@@ -213,6 +229,10 @@ mod tests {
             model_description(b"not a zip").unwrap_err(),
             "it is not a readable zip archive (invalid Zip archive: Could not find EOCD)"
         );
-        assert!(model_description(&archive(&[("x", b"")])).unwrap_err().starts_with("it holds no modelDescription.xml"));
+        assert!(
+            model_description(&archive(&[("x", b"")]))
+                .unwrap_err()
+                .starts_with("it holds no modelDescription.xml")
+        );
     }
 }

@@ -150,16 +150,8 @@ pub struct Fmi3 {
     pub boolean: Option<Access3<bool>>,
     pub set_string: Option<Set3<*const c_char>>,
     #[allow(clippy::type_complexity, reason = "the standard's signature")]
-    pub do_step: unsafe extern "C" fn(
-        fmi3Instance,
-        f64,
-        f64,
-        bool,
-        *mut bool,
-        *mut bool,
-        *mut bool,
-        *mut f64,
-    ) -> fmi3Status,
+    pub do_step:
+        unsafe extern "C" fn(fmi3Instance, f64, f64, bool, *mut bool, *mut bool, *mut bool, *mut f64) -> fmi3Status,
     pub state: Option<Fmi3State>,
 }
 

@@ -120,14 +120,29 @@ impl Fmu {
         } else {
             Err(format!(
                 "FMU {} cannot save its state ({}{}{} in its modelDescription.xml)",
-                path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-                if cs.can_get_and_set_state { "" } else { "canGetAndSetFMUstate is false" },
-                if !cs.can_get_and_set_state && !cs.can_serialize_state { ", " } else { "" },
-                if cs.can_serialize_state { "" } else { "canSerializeFMUstate is false" },
+                path.file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+                if cs.can_get_and_set_state {
+                    ""
+                } else {
+                    "canGetAndSetFMUstate is false"
+                },
+                if !cs.can_get_and_set_state && !cs.can_serialize_state {
+                    ", "
+                } else {
+                    ""
+                },
+                if cs.can_serialize_state {
+                    ""
+                } else {
+                    "canSerializeFMUstate is false"
+                },
             ))
         };
         Ok(Fmu {
-            file_name: path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            file_name: path
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
             path: path.to_path_buf(),
             sha256,
             md,
@@ -212,7 +227,10 @@ unsafe extern "C" fn logger2(
     // SAFETY: `env` is the instance's LogSink, alive while the instance is; the
     // strings are the FMU's, NUL-terminated.
     let (sink, cat, msg) = unsafe { (&*env.cast::<LogSink>(), text(category), text(message)) };
-    sink.push(level_of(status), if cat.is_empty() { msg } else { format!("[{cat}] {msg}") });
+    sink.push(
+        level_of(status),
+        if cat.is_empty() { msg } else { format!("[{cat}] {msg}") },
+    );
 }
 
 unsafe extern "C" fn logger3(env: *mut c_void, status: c_int, category: *const c_char, message: *const c_char) {
@@ -328,7 +346,8 @@ impl Instance {
             return Err(format!(
                 "{f} failed{}",
                 if said.is_empty() {
-                    " (the FMU logged nothing; a GUID that does not match its modelDescription.xml is a common cause)".to_string()
+                    " (the FMU logged nothing; a GUID that does not match its modelDescription.xml is a common cause)"
+                        .to_string()
                 } else {
                     format!(": {said}")
                 }
@@ -367,7 +386,8 @@ impl Instance {
             0 => Ok(()),
             1 => {
                 if self.sink.len() == from {
-                    self.sink.push(LogLevel::Warning, format!("{function} returned a warning"));
+                    self.sink
+                        .push(LogLevel::Warning, format!("{function} returned a warning"));
                 }
                 Ok(())
             }
@@ -375,10 +395,17 @@ impl Instance {
             3 => Err(format!("{function} failed (error){}", said())),
             4 => {
                 self.fatal = true;
-                Err(format!("{function} failed fatally (the FMU can no longer be used){}", said()))
+                Err(format!(
+                    "{function} failed fatally (the FMU can no longer be used){}",
+                    said()
+                ))
             }
-            5 => Err(format!("{function} returned pending: asynchronous FMUs are not supported")),
-            s => Err(format!("{function} returned status {s}, which the standard does not define")),
+            5 => Err(format!(
+                "{function} returned pending: asynchronous FMUs are not supported"
+            )),
+            s => Err(format!(
+                "{function} returned status {s}, which the standard does not define"
+            )),
         }
     }
 
@@ -398,14 +425,20 @@ impl Instance {
         }
         let from = self.sink.len();
         let (name, status) = match (self.fmu.api, values) {
-            (Api::V2(f), Scalars::F64(v)) => ("fmi2SetReal", unsafe { (f.set_real)(self.raw, vrs.as_ptr(), vrs.len(), v.as_ptr()) }),
+            (Api::V2(f), Scalars::F64(v)) => ("fmi2SetReal", unsafe {
+                (f.set_real)(self.raw, vrs.as_ptr(), vrs.len(), v.as_ptr())
+            }),
             (Api::V2(f), Scalars::I64(v)) => {
                 let w: Vec<c_int> = v.iter().map(|&x| x as c_int).collect();
-                ("fmi2SetInteger", unsafe { (f.set_integer)(self.raw, vrs.as_ptr(), vrs.len(), w.as_ptr()) })
+                ("fmi2SetInteger", unsafe {
+                    (f.set_integer)(self.raw, vrs.as_ptr(), vrs.len(), w.as_ptr())
+                })
             }
             (Api::V2(f), Scalars::Bool(v)) => {
                 let w: Vec<c_int> = v.iter().map(|&x| c_int::from(x)).collect();
-                ("fmi2SetBoolean", unsafe { (f.set_boolean)(self.raw, vrs.as_ptr(), vrs.len(), w.as_ptr()) })
+                ("fmi2SetBoolean", unsafe {
+                    (f.set_boolean)(self.raw, vrs.as_ptr(), vrs.len(), w.as_ptr())
+                })
             }
             (Api::V3(f), v) => set3(&f, self.raw, ty, vrs, v)?,
         };
@@ -489,9 +522,13 @@ impl Instance {
         let from = self.sink.len();
         let (name, s) = match self.fmu.api {
             // SAFETY: the instance is live.
-            Api::V2(f) => ("fmi2ExitInitializationMode", unsafe { (f.exit_initialization_mode)(self.raw) }),
+            Api::V2(f) => ("fmi2ExitInitializationMode", unsafe {
+                (f.exit_initialization_mode)(self.raw)
+            }),
             // SAFETY: as above.
-            Api::V3(f) => ("fmi3ExitInitializationMode", unsafe { (f.exit_initialization_mode)(self.raw) }),
+            Api::V3(f) => ("fmi3ExitInitializationMode", unsafe {
+                (f.exit_initialization_mode)(self.raw)
+            }),
         };
         self.check(name, s, from)?;
         self.initialised = true;
@@ -562,12 +599,20 @@ impl Instance {
             match self.fmu.api {
                 Api::V2(f) => {
                     let st = f.state.ok_or("the FMU lacks its state functions")?;
-                    let s3 = if s2 <= 1 { (st.serialize)(self.raw, state, bytes.as_mut_ptr().cast(), n) } else { 0 };
+                    let s3 = if s2 <= 1 {
+                        (st.serialize)(self.raw, state, bytes.as_mut_ptr().cast(), n)
+                    } else {
+                        0
+                    };
                     (s2, s3, (st.free)(self.raw, &mut state))
                 }
                 Api::V3(f) => {
                     let st = f.state.ok_or("the FMU lacks its state functions")?;
-                    let s3 = if s2 <= 1 { (st.serialize)(self.raw, state, bytes.as_mut_ptr(), n) } else { 0 };
+                    let s3 = if s2 <= 1 {
+                        (st.serialize)(self.raw, state, bytes.as_mut_ptr(), n)
+                    } else {
+                        0
+                    };
                     (s2, s3, (st.free)(self.raw, &mut state))
                 }
             }
@@ -655,7 +700,9 @@ macro_rules! narrow3 {
         let acc = $f.$field.ok_or(concat!("the FMU has no fmi3Set", $name))?;
         let w: Vec<$t> = $v.iter().map(|&x| x as $t).collect();
         // SAFETY: `w` holds as many values as stated.
-        (concat!("fmi3Set", $name), unsafe { (acc.set)($raw, $vrs.as_ptr(), $vrs.len(), w.as_ptr(), w.len()) })
+        (concat!("fmi3Set", $name), unsafe {
+            (acc.set)($raw, $vrs.as_ptr(), $vrs.len(), w.as_ptr(), w.len())
+        })
     }};
     ($f:expr, $field:ident, $t:ty, $name:literal, $raw:expr, $vrs:expr, $v:expr, get) => {{
         let acc = $f.$field.ok_or(concat!("the FMU has no fmi3Get", $name))?;
@@ -687,13 +734,21 @@ fn set3(f: &Fmi3, raw: *mut c_void, ty: VarType, vrs: &[u32], v: &Scalars) -> Re
         (VarType::Boolean, Scalars::Bool(v)) => {
             let acc = f.boolean.ok_or("the FMU has no fmi3SetBoolean")?;
             // SAFETY: `v` holds as many values as stated.
-            ("fmi3SetBoolean", unsafe { (acc.set)(raw, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len()) })
+            ("fmi3SetBoolean", unsafe {
+                (acc.set)(raw, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len())
+            })
         }
         (ty, _) => return Err(format!("values of type {ty:?} cannot be set this way")),
     })
 }
 
-fn get3(f: &Fmi3, raw: *mut c_void, ty: VarType, vrs: &[u32], v: &mut Scalars) -> Result<(&'static str, c_int), CallError> {
+fn get3(
+    f: &Fmi3,
+    raw: *mut c_void,
+    ty: VarType,
+    vrs: &[u32],
+    v: &mut Scalars,
+) -> Result<(&'static str, c_int), CallError> {
     Ok(match (ty, v) {
         // SAFETY: `v` has room for as many values as stated.
         (VarType::Float64, Scalars::F64(v)) => ("fmi3GetFloat64", unsafe {
@@ -711,7 +766,9 @@ fn get3(f: &Fmi3, raw: *mut c_void, ty: VarType, vrs: &[u32], v: &mut Scalars) -
         (VarType::Boolean, Scalars::Bool(v)) => {
             let acc = f.boolean.ok_or("the FMU has no fmi3GetBoolean")?;
             // SAFETY: `v` has room for as many values as stated.
-            ("fmi3GetBoolean", unsafe { (acc.get)(raw, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len()) })
+            ("fmi3GetBoolean", unsafe {
+                (acc.get)(raw, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len())
+            })
         }
         (ty, _) => return Err(format!("values of type {ty:?} cannot be read this way")),
     })

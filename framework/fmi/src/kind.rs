@@ -12,7 +12,7 @@
 //! the FMU the same bits), then reads its outputs for step n + 1.
 
 use crate::fmu::{Fmu, Instance, Scalars};
-use crate::md::{Causality, FmiVersion, ModelDescription, VarType, Variable, Variability};
+use crate::md::{Causality, FmiVersion, ModelDescription, VarType, Variability, Variable};
 use shipland_framework::component::{
     AnyValue, Builder, Component, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx,
 };
@@ -150,7 +150,12 @@ fn show_def(factor: f64, offset: f64, base: [i8; 8]) -> String {
 fn start_of(ty: &ValueType, starts: &[Option<&str>]) -> Value {
     let nums: Vec<f64> = starts
         .iter()
-        .flat_map(|s| s.unwrap_or("0").split_whitespace().map(|t| t.parse::<f64>().unwrap_or(0.0)).collect::<Vec<_>>())
+        .flat_map(|s| {
+            s.unwrap_or("0")
+                .split_whitespace()
+                .map(|t| t.parse::<f64>().unwrap_or(0.0))
+                .collect::<Vec<_>>()
+        })
         .collect();
     let first = || nums.first().copied().unwrap_or(0.0);
     let first_text = || starts.first().copied().flatten().unwrap_or("0").trim().to_string();
@@ -172,7 +177,11 @@ fn ports(md: &ModelDescription, causality: Causality) -> Result<Vec<PortMap>, St
     let mut i = 0;
     while i < vars.len() {
         let v = vars[i];
-        let what = if causality == Causality::Input { "input" } else { "output" };
+        let what = if causality == Causality::Input {
+            "input"
+        } else {
+            "output"
+        };
         if v.variable_dims.is_some() {
             return Err(format!(
                 "{what} `{}` is an array sized by a structural parameter; shipland needs fixed sizes",
@@ -193,7 +202,11 @@ fn ports(md: &ModelDescription, causality: Causality) -> Result<Vec<PortMap>, St
         // FMI 2.0 indexed scalars shipland exported from a Vec3 or array port.
         let group = v.shipland_type.as_deref().and_then(|t| {
             let base = v.name.strip_suffix("[1]")?;
-            let n = if t == "Vec3" { 3 } else { t.strip_prefix("Array(")?.strip_suffix(')')?.parse().ok()? };
+            let n = if t == "Vec3" {
+                3
+            } else {
+                t.strip_prefix("Array(")?.strip_suffix(')')?.parse().ok()?
+            };
             let members: Vec<&Variable> = (0..n)
                 .map_while(|k| {
                     vars.get(i + k)
@@ -206,12 +219,19 @@ fn ports(md: &ModelDescription, causality: Causality) -> Result<Vec<PortMap>, St
         let (name, ty, members): (String, ValueType, Vec<&Variable>) = match group {
             Some((base, t, members)) => (
                 port_name(&base),
-                if t == "Vec3" { ValueType::Vec3 } else { ValueType::Array(members.len()) },
+                if t == "Vec3" {
+                    ValueType::Vec3
+                } else {
+                    ValueType::Array(members.len())
+                },
                 members,
             ),
             None if !v.dims.is_empty() => {
                 if base_ty != ValueType::F64 {
-                    return Err(format!("{what} `{}`: arrays of integers or booleans cannot be ports", v.name));
+                    return Err(format!(
+                        "{what} `{}`: arrays of integers or booleans cannot be ports",
+                        v.name
+                    ));
                 }
                 let n = v.len();
                 let ty = if v.shipland_type.as_deref() == Some("Vec3") && n == 3 {
@@ -273,18 +293,16 @@ fn params(md: &ModelDescription) -> Vec<Param> {
                         .collect();
                     (ParamType::Reals(n), format!("({})", vals.join(", ")))
                 }
-                t if t.is_integer() && v.dims.is_empty() => (
-                    ParamType::Integer,
-                    v.start.as_deref().unwrap_or("0").trim().to_string(),
-                ),
+                t if t.is_integer() && v.dims.is_empty() => {
+                    (ParamType::Integer, v.start.as_deref().unwrap_or("0").trim().to_string())
+                }
                 VarType::Boolean if v.dims.is_empty() => (
                     ParamType::Bool,
                     matches!(v.start.as_deref().map(str::trim), Some("true" | "1")).to_string(),
                 ),
-                VarType::String if v.dims.is_empty() => (
-                    ParamType::Text,
-                    format!("{:?}", v.start.clone().unwrap_or_default()),
-                ),
+                VarType::String if v.dims.is_empty() => {
+                    (ParamType::Text, format!("{:?}", v.start.clone().unwrap_or_default()))
+                }
                 _ => return None,
             };
             Some(Param {
@@ -302,7 +320,11 @@ fn ron_f64(t: &str) -> String {
     match t.trim().parse::<f64>() {
         Ok(x) if x.is_finite() => {
             let s = format!("{x:?}");
-            if s.contains(['.', 'e', 'E']) { s } else { format!("{s}.0") }
+            if s.contains(['.', 'e', 'E']) {
+                s
+            } else {
+                format!("{s}.0")
+            }
         }
         Ok(x) if x.is_nan() => "NaN".into(),
         Ok(x) if x > 0.0 => "inf".into(),
@@ -321,7 +343,11 @@ impl FmuKind {
                 .map(|p| ParamField {
                     name: p.name.clone(),
                     ty: p.ty.clone(),
-                    unit: p.var.unit.clone().and_then(|u| unit_of(md, &p.var, &p.name).ok().or(Some(u))),
+                    unit: p
+                        .var
+                        .unit
+                        .clone()
+                        .and_then(|u| unit_of(md, &p.var, &p.name).ok().or(Some(u))),
                     range: match (p.var.min, p.var.max) {
                         (None, None) => None,
                         (lo, hi) => Some(Range {
@@ -375,7 +401,10 @@ impl FmuKind {
             }
         }
         for p in &self.params {
-            out.push(format!("parameter {} {} = {}: FMU variable `{}`", p.name, p.ty, p.default, p.var.name));
+            out.push(format!(
+                "parameter {} {} = {}: FMU variable `{}`",
+                p.name, p.ty, p.default, p.var.name
+            ));
         }
         out
     }
@@ -385,7 +414,10 @@ impl FmuKind {
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.chars().count(), |i| before[i + 1..].chars().count()) + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
+        + 1;
     (line, col)
 }
 
@@ -465,7 +497,11 @@ impl KindFactory for FmuKind {
         &self.summary
     }
     fn default_params(&self) -> String {
-        let fields: Vec<String> = self.params.iter().map(|p| format!("{}: {}", p.name, p.default)).collect();
+        let fields: Vec<String> = self
+            .params
+            .iter()
+            .map(|p| format!("{}: {}", p.name, p.default))
+            .collect();
         format!("({})", fields.join(", "))
     }
     fn param_names(&self) -> Vec<String> {
@@ -475,7 +511,11 @@ impl KindFactory for FmuKind {
         Ok(self.schema.clone())
     }
     fn default_rate_hz(&self, _params: &str) -> Option<f64> {
-        self.fmu.md.default_step.filter(|h| *h > 0.0 && h.is_finite()).map(|h| 1.0 / h)
+        self.fmu
+            .md
+            .default_step
+            .filter(|h| *h > 0.0 && h.is_finite())
+            .map(|h| 1.0 / h)
     }
     fn origin(&self) -> String {
         format!("FMU {}", self.fmu.path.display())
@@ -603,7 +643,8 @@ impl FmuComponent {
     fn read_outputs(&mut self) -> Result<(), StepError> {
         let inst = self.inst.get_mut();
         for g in &mut self.out_groups {
-            inst.get(g.ty, &g.vrs, &mut g.buf).map_err(|m| StepError(format!("FMU {}: {m}", self.file)))?;
+            inst.get(g.ty, &g.vrs, &mut g.buf)
+                .map_err(|m| StepError(format!("FMU {}: {m}", self.file)))?;
             for (k, &(p, e)) in g.slots.iter().enumerate() {
                 match (&mut self.cache[p], &g.buf) {
                     (Value::F64(x), Scalars::F64(b)) => *x = b[k],

@@ -31,7 +31,8 @@ static LOADED: Mutex<Loaded> = Mutex::new(BTreeMap::new());
 
 impl FileKindLoader for FmuLoader {
     fn summary(&self) -> String {
-        "an FMI 2.0 or 3.0 co-simulation FMU: `(kind: \"fmu\", path: \"….fmu\")`, its variables as ports and parameters".into()
+        "an FMI 2.0 or 3.0 co-simulation FMU: `(kind: \"fmu\", path: \"….fmu\")`, its variables as ports and parameters"
+            .into()
     }
 
     fn load(&self, path: &Path) -> Result<Arc<dyn KindFactory>, String> {

@@ -245,7 +245,10 @@ pub fn parse(xml: &str) -> Result<ModelDescription, MdError> {
     if root.tag_name().name() != "fmiModelDescription" {
         return Err(err(
             line_of(&doc, root),
-            format!("the root element is <{}>, not <fmiModelDescription>", root.tag_name().name()),
+            format!(
+                "the root element is <{}>, not <fmiModelDescription>",
+                root.tag_name().name()
+            ),
         ));
     }
     let fmi_version = root
@@ -270,7 +273,12 @@ pub fn parse(xml: &str) -> Result<ModelDescription, MdError> {
     };
     let token = root
         .attribute(token_attr)
-        .ok_or_else(|| err(line_of(&doc, root), format!("<fmiModelDescription> has no {token_attr}")))?
+        .ok_or_else(|| {
+            err(
+                line_of(&doc, root),
+                format!("<fmiModelDescription> has no {token_attr}"),
+            )
+        })?
         .to_string();
     let mut md = ModelDescription {
         version,
@@ -284,7 +292,7 @@ pub fn parse(xml: &str) -> Result<ModelDescription, MdError> {
         units: BTreeMap::new(),
         variables: Vec::new(),
     };
-    let mut types: BTreeMap<String, (Option<String>, Option<f64>, Option<f64>)> = BTreeMap::new();
+    let mut types: Types = BTreeMap::new();
     let state_attr = match version {
         FmiVersion::V2 => ("canGetAndSetFMUstate", "canSerializeFMUstate"),
         FmiVersion::V3 => ("canGetAndSetFMUState", "canSerializeFMUState"),
@@ -327,7 +335,10 @@ pub fn parse(xml: &str) -> Result<ModelDescription, MdError> {
                         for (i, sym) in shipland_framework::unit::BASE.iter().enumerate() {
                             if let Some(t) = b.attribute(*sym) {
                                 def.base[i] = t.trim().parse::<i8>().map_err(|_| {
-                                    err(line_of(&doc, b), format!("<BaseUnit {sym}=\"{t}\"> is not a small integer"))
+                                    err(
+                                        line_of(&doc, b),
+                                        format!("<BaseUnit {sym}=\"{t}\"> is not a small integer"),
+                                    )
                                 })?;
                             }
                         }
@@ -403,9 +414,12 @@ fn value_reference(doc: &roxmltree::Document, n: roxmltree::Node) -> Result<u32,
     let t = n
         .attribute("valueReference")
         .ok_or_else(|| err(line_of(doc, n), "a variable without valueReference"))?;
-    t.trim()
-        .parse()
-        .map_err(|_| err(line_of(doc, n), format!("valueReference=\"{t}\" is not an unsigned integer")))
+    t.trim().parse().map_err(|_| {
+        err(
+            line_of(doc, n),
+            format!("valueReference=\"{t}\" is not an unsigned integer"),
+        )
+    })
 }
 
 /// The type shipland wrote in an annotation of its own, if any.
@@ -433,14 +447,24 @@ fn variable_v2(doc: &roxmltree::Document, v: roxmltree::Node, types: &Types) -> 
     let tnode = v
         .children()
         .find(|c| c.is_element() && !c.has_tag_name("Annotations"))
-        .ok_or_else(|| err(line, format!("variable `{name}` has no type element (<Real>, <Integer>, …)")))?;
+        .ok_or_else(|| {
+            err(
+                line,
+                format!("variable `{name}` has no type element (<Real>, <Integer>, …)"),
+            )
+        })?;
     let ty = match tnode.tag_name().name() {
         "Real" => VarType::Float64,
         "Integer" => VarType::Int32,
         "Boolean" => VarType::Boolean,
         "String" => VarType::String,
         "Enumeration" => VarType::Enumeration,
-        other => return Err(err(line_of(doc, tnode), format!("variable `{name}`: unknown type <{other}>"))),
+        other => {
+            return Err(err(
+                line_of(doc, tnode),
+                format!("variable `{name}`: unknown type <{other}>"),
+            ));
+        }
     };
     let declared = tnode.attribute("declaredType").and_then(|t| types.get(t));
     let default_var = if ty == VarType::Float64 {
@@ -504,7 +528,12 @@ fn variable_v3(doc: &roxmltree::Document, v: roxmltree::Node, types: &Types) -> 
                     .map_err(|_| err(line_of(doc, d), format!("<Dimension start=\"{s}\"> is not a size")))?,
             ),
             (None, Some(vr)) => variable_dims = Some(vr.to_string()),
-            (None, None) => return Err(err(line_of(doc, d), "a <Dimension> with neither start nor valueReference")),
+            (None, None) => {
+                return Err(err(
+                    line_of(doc, d),
+                    "a <Dimension> with neither start nor valueReference",
+                ));
+            }
         }
     }
     // Strings and binaries give their start values as <Start value=…/> children.
@@ -579,9 +608,15 @@ mod tests {
         assert_eq!(md.units["km"].factor, 1000.0);
         assert_eq!(md.units["m/s"].base, [0, 1, -1, 0, 0, 0, 0, 0]);
         let u = &md.variables[0];
-        assert_eq!((u.causality, u.ty, u.unit.as_deref(), u.min), (Causality::Input, VarType::Float64, Some("m/s"), Some(0.0)));
+        assert_eq!(
+            (u.causality, u.ty, u.unit.as_deref(), u.min),
+            (Causality::Input, VarType::Float64, Some("m/s"), Some(0.0))
+        );
         let k = &md.variables[1];
-        assert_eq!((k.variability, k.start.as_deref(), k.max), (Variability::Fixed, Some("2"), Some(10.0)));
+        assert_eq!(
+            (k.variability, k.start.as_deref(), k.max),
+            (Variability::Fixed, Some("2"), Some(10.0))
+        );
         assert_eq!(md.variables[2].variability, Variability::Discrete);
     }
 
@@ -609,11 +644,18 @@ mod tests {
     #[test]
     fn refusals_name_the_line() {
         assert_eq!(
-            parse("<fmiModelDescription fmiVersion=\"1.0\" guid=\"x\"/>").unwrap_err().to_string(),
+            parse("<fmiModelDescription fmiVersion=\"1.0\" guid=\"x\"/>")
+                .unwrap_err()
+                .to_string(),
             "modelDescription.xml:1: fmiVersion=\"1.0\": shipland imports FMI 2.0 and FMI 3.0 co-simulation FMUs; export this one as FMI 2.0 or 3.0"
         );
-        let e = parse("<fmiModelDescription fmiVersion=\"2.0\"\n guid=\"x\">\n<ModelVariables a=b/></fmiModelDescription>").unwrap_err();
-        assert!(e.to_string().starts_with("modelDescription.xml:3: not well-formed XML"), "{e}");
+        let e =
+            parse("<fmiModelDescription fmiVersion=\"2.0\"\n guid=\"x\">\n<ModelVariables a=b/></fmiModelDescription>")
+                .unwrap_err();
+        assert!(
+            e.to_string().starts_with("modelDescription.xml:3: not well-formed XML"),
+            "{e}"
+        );
         assert_eq!(
             parse("<a/>").unwrap_err().to_string(),
             "modelDescription.xml:1: the root element is <a>, not <fmiModelDescription>"
