@@ -12,6 +12,7 @@
 )]
 
 mod campaign;
+mod fmu;
 mod plot;
 
 use clap::{Parser, Subcommand};
@@ -194,6 +195,11 @@ enum Command {
         /// SHIPLAND_PLUGIN_PATH and beside this program); repeatable.
         #[arg(long = "plugin", value_name = "LIB")]
         plugins: Vec<String>,
+    },
+    /// FMUs (FMI 2.0 and 3.0 co-simulation): what an FMU becomes when a graph imports it.
+    Fmu {
+        #[command(subcommand)]
+        command: fmu::FmuCommand,
     },
 }
 
@@ -501,6 +507,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             println!("  {}", dir.join("budget.json").display());
             Ok(ExitCode::SUCCESS)
         }
+        Command::Fmu { command } => fmu::dispatch(command),
         Command::Kinds { kind, plugins } => {
             let mut reg = registry();
             let here = std::env::current_dir().unwrap_or_default();

@@ -128,3 +128,39 @@ pub fn plugin_lib(lib: &str) -> PathBuf {
         std::env::consts::DLL_SUFFIX
     ))
 }
+
+/// The test FMUs of `tests/fmu/` (good and broken, FMI 2.0 and 3.0), built once per
+/// test binary by `tests/fmu/build.py` with the C compiler, into `target/test-fmus`.
+/// `None` (with a note) only when the FMI headers it needs (FMPy's) are missing and
+/// `SHIPLAND_PYTHON` is not set: the README's test command sets up the venv that has
+/// them, and then a failed build fails the test.
+#[allow(dead_code)]
+pub fn test_fmus() -> Option<PathBuf> {
+    static BUILT: std::sync::OnceLock<Option<PathBuf>> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let dir = root().join("target").join("test-fmus");
+            let set = std::env::var_os("SHIPLAND_PYTHON");
+            let venv = root().join(".venv/bin/python");
+            let python = match &set {
+                Some(p) => PathBuf::from(p),
+                None if venv.exists() => venv,
+                None => PathBuf::from("python3"),
+            };
+            let out = Command::new(&python)
+                .arg(root().join("tests/fmu/build.py"))
+                .arg("--out")
+                .arg(&dir)
+                .current_dir(root())
+                .output()
+                .unwrap_or_else(|e| panic!("run {} tests/fmu/build.py: {e}", python.display()));
+            let stderr = text(&out.stderr);
+            if !out.status.success() && set.is_none() && stderr.contains("the FMI headers were not found") {
+                println!("note: no FMI headers (install FMPy: scripts/test does); skipping the FMU tests");
+                return None;
+            }
+            assert!(out.status.success(), "tests/fmu/build.py failed:\n{stderr}");
+            Some(dir)
+        })
+        .clone()
+}

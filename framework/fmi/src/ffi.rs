@@ -335,7 +335,7 @@ pub unsafe fn load_fmi3(lib: &libloading::Library, state: bool, types: &[&str]) 
         let uint8 = access3::<u8>(&mut s, "UInt8", need("UInt8"));
         let int16 = access3::<i16>(&mut s, "Int16", need("Int16"));
         let uint16 = access3::<u16>(&mut s, "UInt16", need("UInt16"));
-        let int32 = access3::<i32>(&mut s, "Int32", need("Int32") || need("Enumeration"));
+        let int32 = access3::<i32>(&mut s, "Int32", need("Int32"));
         let uint32 = access3::<u32>(&mut s, "UInt32", need("UInt32"));
         let int64 = access3::<i64>(&mut s, "Int64", need("Int64") || need("Enumeration"));
         let uint64 = access3::<u64>(&mut s, "UInt64", need("UInt64"));

@@ -118,25 +118,18 @@ impl Fmu {
         let can_save_state = if state_flags {
             Ok(())
         } else {
+            let (get, ser) = match md.version {
+                FmiVersion::V2 => ("canGetAndSetFMUstate", "canSerializeFMUstate"),
+                FmiVersion::V3 => ("canGetAndSetFMUState", "canSerializeFMUState"),
+            };
+            let lacking: Vec<String> = [(cs.can_get_and_set_state, get), (cs.can_serialize_state, ser)]
+                .into_iter()
+                .filter(|(can, _)| !can)
+                .map(|(_, flag)| format!("{flag}=\"true\""))
+                .collect();
             Err(format!(
-                "FMU {} cannot save its state ({}{}{} in its modelDescription.xml)",
-                path.file_name()
-                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-                if cs.can_get_and_set_state {
-                    ""
-                } else {
-                    "canGetAndSetFMUstate is false"
-                },
-                if !cs.can_get_and_set_state && !cs.can_serialize_state {
-                    ", "
-                } else {
-                    ""
-                },
-                if cs.can_serialize_state {
-                    ""
-                } else {
-                    "canSerializeFMUstate is false"
-                },
+                "it cannot save or restore its state: its <CoSimulation> does not say {}",
+                lacking.join(" and ")
             ))
         };
         Ok(Fmu {

@@ -387,8 +387,38 @@ impl FmuKind {
         }
     }
 
-    /// What each variable became, for `shipland fmu info`: (port or parameter, what).
-    pub fn mapping(&self) -> Vec<String> {
+    /// What a graph importing the FMU gets, for `shipland fmu info`: the FMU, its
+    /// capabilities, and what each variable became (port or parameter, type, unit).
+    pub fn describe(&self) -> Vec<String> {
+        let md = &self.fmu.md;
+        let mut out = vec![
+            format!("{}: {}", self.fmu.file_name, self.summary),
+            format!("kind name in a run: {}", self.name),
+            format!("token: {}", md.token),
+        ];
+        if let Some(cs) = &md.co_simulation {
+            let yes = |b: bool| if b { "yes" } else { "no" };
+            out.push(format!("model identifier: {}", cs.model_identifier));
+            out.push(format!(
+                "state: get and set {}, serialise {} (a checkpoint of a graph holding it {})",
+                yes(cs.can_get_and_set_state),
+                yes(cs.can_serialize_state),
+                if cs.can_get_and_set_state && cs.can_serialize_state {
+                    "works"
+                } else {
+                    "is refused"
+                }
+            ));
+        }
+        out.push(match md.default_step {
+            Some(h) if h > 0.0 => format!("default step: {h} s (the component's rate unless the graph gives rate_hz)"),
+            _ => "default step: none (the component runs at the base rate unless the graph gives rate_hz)".into(),
+        });
+        out.extend(self.mapping());
+        out
+    }
+
+    fn mapping(&self) -> Vec<String> {
         let mut out = Vec::new();
         for (what, ports) in [("input", &self.inputs), ("output", &self.outputs)] {
             match ports {
@@ -400,10 +430,16 @@ impl FmuKind {
                 Err(e) => out.push(format!("{what}s: {e}")),
             }
         }
-        for p in &self.params {
+        for (p, f) in self.params.iter().zip(&self.schema.fields) {
+            let unit = f.unit.as_ref().map_or(String::new(), |u| format!(" [{u}]"));
+            let when = if p.var.variability == Variability::Tunable {
+                "tunable"
+            } else {
+                "fixed"
+            };
             out.push(format!(
-                "parameter {} {} = {}: FMU variable `{}`",
-                p.name, p.ty, p.default, p.var.name
+                "parameter {} {}{unit} = {} ({when}): {}",
+                p.name, p.ty, p.default, f.description
             ));
         }
         out
