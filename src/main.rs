@@ -204,7 +204,7 @@ enum Command {
 }
 
 /// The built-in kinds, and the loader for the plugin libraries graphs name.
-fn registry() -> Registry {
+pub(crate) fn registry() -> Registry {
     let mut r = shipland_components::registry();
     r.set_plugin_loader(std::sync::Arc::new(shipland_plugin::host::Loader::new()));
     r.set_file_kind("fmu", std::sync::Arc::new(shipland_fmi::FmuLoader));

@@ -7,6 +7,7 @@
 //! ([`ffi`], [`fmu`]).
 
 pub mod archive;
+pub mod export;
 pub mod ffi;
 pub mod fmu;
 pub mod kind;

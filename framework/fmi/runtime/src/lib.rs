@@ -1,0 +1,645 @@
+//! The binary inside every FMU shipland exports (`libshipland_fmu.so`, packed as
+//! `binaries/<platform>/<modelIdentifier>.so`): the FMI 2.0 ([`fmi2`]) and FMI 3.0
+//! ([`fmi3`]) co-simulation functions over one [`Instance`] each.
+//!
+//! An instance reads `resources/shipland.ron` (see
+//! [`shipland_fmi::export::manifest`]), keeps the parameters and inputs the importer
+//! sets, and loads the part (`resources/model/…`, its plugins from
+//! `resources/plugins/`) when initialisation ends, with the parameters changed from
+//! their exported values as overrides. `doStep(t, h)` is `h / base step` base steps
+//! of [`Simulation::advance`] followed by the output pass at t + h, whose outputs the
+//! getters return (see [`shipland_fmi::export`] for what that means for timing).
+//! Every call is guarded: a panic becomes an error of that call, logged.
+//!
+//! The kinds an exported model can use are the built-in ones and those of the
+//! plugins it names (packed with it).
+
+pub mod fmi2;
+pub mod fmi3;
+
+use serde::{Deserialize, Serialize};
+use shipland_fmi::export::manifest::{Manifest, Param, Target, Ty};
+use shipland_framework::exec::{NoObserver, Simulation};
+use shipland_framework::graph::build::{LoadOptions, StopChoice, load};
+use shipland_framework::value::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// A call's status, numbered as both standards number them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// Where an instance is in the co-simulation state machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    Instantiated,
+    Initialization,
+    Step,
+    Terminated,
+    /// After an error: only gets, state restore, reset and free.
+    Error,
+}
+
+/// A parameter's value.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum PValue {
+    Reals(Vec<f64>),
+    Int(i64),
+    Bool(bool),
+    Text(String),
+}
+
+/// Where log lines go: (status, category, message).
+pub type Sink = std::rc::Rc<dyn Fn(Status, &str, &str)>;
+
+/// One instance of the exported model.
+pub struct Instance {
+    pub name: String,
+    pub manifest: Manifest,
+    resources: PathBuf,
+    sink: Sink,
+    pub logging_on: bool,
+    params: Vec<PValue>,
+    changed: Vec<bool>,
+    changed_since_build: bool,
+    inputs: Vec<Value>,
+    outputs: Vec<Value>,
+    sim: Option<Simulation>,
+    /// The model's index of each input, the signal of each output.
+    input_ix: Vec<usize>,
+    output_sig: Vec<usize>,
+    pub mode: Mode,
+    vars: BTreeMap<u32, usize>,
+    /// Time of the last successful step's end, seconds.
+    pub last_successful_time: f64,
+}
+
+/// What a saved FMU state holds.
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    token: String,
+    sim: Vec<u8>,
+    params: Vec<PValue>,
+    changed: Vec<bool>,
+    inputs: Vec<Value>,
+    outputs: Vec<Value>,
+    mode: Mode,
+    last: f64,
+}
+
+const STATE_MAGIC: &[u8] = b"shipland-fmu-state 1\n";
+
+fn parse_start(p: &Param) -> PValue {
+    match p.ty {
+        Ty::Float64 => PValue::Reals(
+            shipland_fmi::export::param_numbers(p)
+                .iter()
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect(),
+        ),
+        Ty::Int64 => PValue::Int(p.start.trim().parse().unwrap_or(0)),
+        Ty::Bool => PValue::Bool(p.start.trim() == "true"),
+        Ty::String if p.ron => PValue::Text(p.start.trim().to_string()),
+        Ty::String => PValue::Text(ron::from_str::<String>(p.start.trim()).unwrap_or_else(|_| p.start.clone())),
+    }
+}
+
+fn zero_of(ty: Ty, len: usize) -> Value {
+    match (ty, len) {
+        (Ty::Float64, 1) => Value::F64(0.0),
+        (Ty::Float64, 3) => Value::Vec3([0.0; 3]),
+        (Ty::Float64, n) => Value::Array(vec![0.0; n]),
+        (Ty::Int64, _) => Value::I64(0),
+        (Ty::Bool, _) => Value::Bool(false),
+        (Ty::String, _) => Value::F64(0.0),
+    }
+}
+
+/// The numbers of a value, flat.
+fn numbers(v: &Value) -> Vec<f64> {
+    match v {
+        Value::F64(x) => vec![*x],
+        Value::Vec3(a) => a.to_vec(),
+        Value::Array(a) => a.clone(),
+        Value::I64(x) => vec![*x as f64],
+        Value::Bool(b) => vec![f64::from(u8::from(*b))],
+        _ => vec![],
+    }
+}
+
+impl Instance {
+    /// Reads the manifest in `resources` and checks the token the importer gives.
+    pub fn new(name: &str, token: &str, resources: &Path, sink: Sink, logging_on: bool) -> Result<Instance, String> {
+        let path = resources.join(shipland_fmi::export::manifest::FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let manifest: Manifest = ron::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        if manifest.token != token {
+            return Err(format!(
+                "the token given, {token:?}, is not this FMU's ({:?}): the modelDescription.xml belongs to another FMU",
+                manifest.token
+            ));
+        }
+        let params: Vec<PValue> = manifest.params.iter().map(parse_start).collect();
+        let inputs = manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
+        let outputs = manifest.outputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
+        let vars = manifest.vars.iter().enumerate().map(|(i, v)| (v.vr, i)).collect();
+        Ok(Instance {
+            name: name.to_string(),
+            changed: vec![false; params.len()],
+            changed_since_build: false,
+            params,
+            inputs,
+            outputs,
+            resources: resources.to_path_buf(),
+            sink,
+            logging_on,
+            sim: None,
+            input_ix: Vec::new(),
+            output_sig: Vec::new(),
+            mode: Mode::Instantiated,
+            vars,
+            manifest,
+            last_successful_time: 0.0,
+        })
+    }
+
+    /// Logs a line (errors always, others when logging is on).
+    pub fn log(&self, status: Status, message: &str) {
+        if self.logging_on || status >= Status::Error {
+            let category = match status {
+                Status::Ok => "logEvents",
+                Status::Warning | Status::Discard => "logStatusWarning",
+                _ => "logStatusError",
+            };
+            (self.sink)(status, category, message);
+        }
+    }
+
+    /// Loads the part with the parameters as set (again, if one changed since).
+    fn build(&mut self) -> Result<(), String> {
+        let m = &self.manifest;
+        let mut sets = m.sets.clone();
+        for (i, p) in m.params.iter().enumerate() {
+            if self.changed[i] {
+                sets.push(format!("{}.{}={}", p.component, p.key, ron_text(p, &self.params[i])));
+            }
+        }
+        let mut reg = shipland_components::registry();
+        reg.set_plugin_loader(Arc::new(shipland_plugin::host::Loader::with_search(vec![
+            self.resources.join("plugins"),
+        ])));
+        reg.set_file_kind("fmu", Arc::new(shipland_fmi::FmuLoader));
+        let model = load(
+            &self.resources.join("model").join(&m.graph),
+            &reg,
+            &LoadOptions {
+                seed: Some(m.seed),
+                base_step_ns: Some(m.base_step_ns),
+                stop: StopChoice::None,
+                prefix: m.prefix.clone(),
+                sets,
+                ..LoadOptions::default()
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        let mut input_ix = Vec::new();
+        for p in &m.inputs {
+            input_ix.push(
+                model
+                    .inputs
+                    .iter()
+                    .position(|i| i.name == p.source)
+                    .ok_or_else(|| format!("the model has no input `{}`", p.source))?,
+            );
+        }
+        let mut output_sig = Vec::new();
+        for p in &m.outputs {
+            let s = model
+                .outputs
+                .iter()
+                .find(|o| o.name == p.source)
+                .map(|o| o.signal)
+                .or_else(|| model.signal(&p.source))
+                .ok_or_else(|| format!("the model has no output `{}`", p.source))?;
+            output_sig.push(s);
+        }
+        let mut sim = Simulation::new(model);
+        for (k, &i) in input_ix.iter().enumerate() {
+            sim.set_input(i, &self.inputs[k]).map_err(|e| e.to_string())?;
+        }
+        sim.output().map_err(|e| e.to_string())?;
+        self.input_ix = input_ix;
+        self.output_sig = output_sig;
+        self.sim = Some(sim);
+        self.read_outputs();
+        self.changed_since_build = false;
+        Ok(())
+    }
+
+    fn read_outputs(&mut self) {
+        if let Some(sim) = &self.sim {
+            for (k, &s) in self.output_sig.iter().enumerate() {
+                self.outputs[k] = sim.read(s).clone();
+            }
+        }
+    }
+
+    /// The model, built if it is not yet (or a parameter changed since, before stepping).
+    fn ensure_built(&mut self) -> Result<(), String> {
+        if self.sim.is_none() || (self.changed_since_build && self.mode != Mode::Step) {
+            self.build()?;
+        }
+        Ok(())
+    }
+
+    pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
+        if self.mode != Mode::Instantiated {
+            return Err(format!(
+                "initialisation must start right after instantiation, not in {:?} mode",
+                self.mode
+            ));
+        }
+        if start_time != 0.0 {
+            return Err(format!(
+                "the start time is {start_time} s; a shipland model starts at 0 s (shift the master's time instead)"
+            ));
+        }
+        self.mode = Mode::Initialization;
+        Ok(())
+    }
+
+    pub fn exit_initialization(&mut self) -> Result<(), String> {
+        if self.mode != Mode::Initialization {
+            return Err(format!("not in initialisation mode but {:?}", self.mode));
+        }
+        self.ensure_built()?;
+        self.mode = Mode::Step;
+        Ok(())
+    }
+
+    /// One communication step from `t` of `h` seconds.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Status, String> {
+        if self.mode != Mode::Step {
+            return Err(format!(
+                "doStep is allowed in step mode only, not in {:?} mode",
+                self.mode
+            ));
+        }
+        let base = self.manifest.base_step_ns as f64;
+        let sim = self.sim.as_mut().ok_or("the model is not built")?;
+        let now = sim.time().0 as f64 / 1e9;
+        if (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(format!(
+                "doStep from t = {t} s, but the FMU is at t = {now} s: steps must follow one another (restore a saved state to go back)"
+            ));
+        }
+        let ns = h * 1e9;
+        let k = (ns / base).round();
+        if !(k >= 1.0) || (k * base - ns).abs() > 1e-6 * ns.abs().max(1.0) {
+            return Err(format!(
+                "a communication step of {h} s is not a whole number of the FMU's base step {} s",
+                base / 1e9
+            ));
+        }
+        let r = sim.advance(k as u64, &mut NoObserver).and_then(|_| sim.output());
+        let lines = sim.take_log();
+        let mut status = Status::Ok;
+        for l in &lines {
+            let st = match l.level {
+                shipland_framework::component::LogLevel::Info => Status::Ok,
+                shipland_framework::component::LogLevel::Warning => Status::Warning,
+                shipland_framework::component::LogLevel::Error => Status::Error,
+            };
+            if st == Status::Warning {
+                status = Status::Warning;
+            }
+            self.log(st, &l.to_string());
+        }
+        r.map_err(|e| e.to_string())?;
+        let now = self.sim.as_ref().map_or(0.0, |s| s.time().0 as f64 / 1e9);
+        self.last_successful_time = now;
+        self.read_outputs();
+        Ok(status)
+    }
+
+    pub fn terminate(&mut self) -> Result<(), String> {
+        if let Some(sim) = &mut self.sim {
+            sim.finish();
+        }
+        self.mode = Mode::Terminated;
+        Ok(())
+    }
+
+    /// Back to just instantiated, with the exported parameter values.
+    pub fn reset(&mut self) {
+        self.params = self.manifest.params.iter().map(parse_start).collect();
+        self.changed = vec![false; self.params.len()];
+        self.inputs = self.manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
+        self.outputs = self.manifest.outputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
+        self.sim = None;
+        self.mode = Mode::Instantiated;
+        self.last_successful_time = 0.0;
+    }
+
+    pub fn time(&self) -> f64 {
+        self.sim.as_ref().map_or(0.0, |s| s.time().0 as f64 / 1e9)
+    }
+
+    fn var(&self, vr: u32) -> Result<shipland_fmi::export::manifest::Var, String> {
+        self.vars
+            .get(&vr)
+            .map(|&i| self.manifest.vars[i])
+            .ok_or_else(|| format!("no variable has value reference {vr}"))
+    }
+
+    fn var_name(&self, v: &shipland_fmi::export::manifest::Var) -> String {
+        match v.target {
+            Target::Time => "time".into(),
+            Target::Input(i) => self.manifest.inputs[i].name.clone(),
+            Target::Output(i) => self.manifest.outputs[i].name.clone(),
+            Target::Param(i) => self.manifest.params[i].name.clone(),
+        }
+    }
+
+    fn ty_of(&self, t: Target) -> Ty {
+        match t {
+            Target::Time => Ty::Float64,
+            Target::Input(i) => self.manifest.inputs[i].ty,
+            Target::Output(i) => self.manifest.outputs[i].ty,
+            Target::Param(i) => self.manifest.params[i].ty,
+        }
+    }
+
+    /// Gets the values of `vrs` of type `ty` as numbers (booleans 0/1), FMI 3.0 arrays
+    /// flattened, in order.
+    pub fn get_numbers(&mut self, vrs: &[u32], ty: Ty) -> Result<Vec<f64>, String> {
+        if vrs
+            .iter()
+            .any(|&vr| matches!(self.var(vr).map(|v| v.target), Ok(Target::Output(_))))
+        {
+            if self.mode == Mode::Instantiated || self.mode == Mode::Initialization {
+                self.ensure_built()?;
+            }
+        }
+        let mut out = Vec::new();
+        for &vr in vrs {
+            let v = self.var(vr)?;
+            if self.ty_of(v.target) != ty {
+                return Err(format!(
+                    "variable `{}` (vr {vr}) is not of this type",
+                    self.var_name(&v)
+                ));
+            }
+            let all = match v.target {
+                Target::Time => vec![self.time()],
+                Target::Input(i) => numbers(&self.inputs[i]),
+                Target::Output(i) => numbers(&self.outputs[i]),
+                Target::Param(i) => match &self.params[i] {
+                    PValue::Reals(x) => x.clone(),
+                    PValue::Int(x) => vec![*x as f64],
+                    PValue::Bool(b) => vec![f64::from(u8::from(*b))],
+                    PValue::Text(_) => vec![],
+                },
+            };
+            match v.element {
+                Some(k) => out.push(all.get(k).copied().unwrap_or(f64::NAN)),
+                None => out.extend(all),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Gets integers exactly (`i64`).
+    pub fn get_ints(&mut self, vrs: &[u32]) -> Result<Vec<i64>, String> {
+        if self.mode == Mode::Instantiated || self.mode == Mode::Initialization {
+            self.ensure_built()?;
+        }
+        let mut out = Vec::new();
+        for &vr in vrs {
+            let v = self.var(vr)?;
+            let x = match v.target {
+                Target::Input(i) => &self.inputs[i],
+                Target::Output(i) => &self.outputs[i],
+                Target::Param(i) => match &self.params[i] {
+                    PValue::Int(x) => {
+                        out.push(*x);
+                        continue;
+                    }
+                    _ => return Err(format!("variable `{}` (vr {vr}) is not an integer", self.var_name(&v))),
+                },
+                Target::Time => return Err("time is not an integer".into()),
+            };
+            match x {
+                Value::I64(x) => out.push(*x),
+                _ => return Err(format!("variable `{}` (vr {vr}) is not an integer", self.var_name(&v))),
+            }
+        }
+        Ok(out)
+    }
+
+    fn settable(&self, v: &shipland_fmi::export::manifest::Var) -> Result<(), String> {
+        match (v.target, self.mode) {
+            (_, Mode::Terminated | Mode::Error) => Err(format!("no variable can be set in {:?} mode", self.mode)),
+            (Target::Param(_), Mode::Instantiated | Mode::Initialization) => Ok(()),
+            (Target::Param(_), _) => Err(format!(
+                "parameter `{}` is fixed: set it before initialisation ends",
+                self.var_name(v)
+            )),
+            (Target::Input(_), _) => Ok(()),
+            _ => Err(format!("`{}` is not an input or a parameter", self.var_name(v))),
+        }
+    }
+
+    /// Sets `vrs` of type `ty` from numbers (FMI 3.0 arrays flattened).
+    pub fn set_numbers(&mut self, vrs: &[u32], ty: Ty, values: &[f64], ints: Option<&[i64]>) -> Result<(), String> {
+        let mut at = 0usize;
+        for &vr in vrs {
+            let v = self.var(vr)?;
+            self.settable(&v)?;
+            if self.ty_of(v.target) != ty {
+                return Err(format!(
+                    "variable `{}` (vr {vr}) is not of this type",
+                    self.var_name(&v)
+                ));
+            }
+            let len = match v.target {
+                Target::Input(i) => self.manifest.inputs[i].len,
+                Target::Param(i) => self.manifest.params[i].len,
+                _ => 1,
+            };
+            let n = if v.element.is_some() { 1 } else { len };
+            let xs = values
+                .get(at..at + n)
+                .ok_or("fewer values than the variables need")?
+                .to_vec();
+            let int = ints.and_then(|i| i.get(at).copied());
+            at += n;
+            if let Some(bad) = xs.iter().find(|x| !x.is_finite()) {
+                return Err(format!("`{}` set to {bad}: only finite numbers", self.var_name(&v)));
+            }
+            match v.target {
+                Target::Input(i) => {
+                    let new = match (&self.inputs[i], v.element) {
+                        (Value::F64(_), _) => Value::F64(xs[0]),
+                        (Value::Vec3(a), Some(k)) => {
+                            let mut a = *a;
+                            a[k] = xs[0];
+                            Value::Vec3(a)
+                        }
+                        (Value::Vec3(_), None) => Value::Vec3([xs[0], xs[1], xs[2]]),
+                        (Value::Array(a), Some(k)) => {
+                            let mut a = a.clone();
+                            a[k] = xs[0];
+                            Value::Array(a)
+                        }
+                        (Value::Array(_), None) => Value::Array(xs),
+                        (Value::I64(_), _) => Value::I64(int.unwrap_or(xs[0] as i64)),
+                        (Value::Bool(_), _) => Value::Bool(xs[0] != 0.0),
+                        (other, _) => other.clone(),
+                    };
+                    if let Some(sim) = &mut self.sim {
+                        sim.set_input(self.input_ix[i], &new).map_err(|e| e.to_string())?;
+                    }
+                    self.inputs[i] = new;
+                }
+                Target::Param(i) => {
+                    let new = match (&self.params[i], v.element) {
+                        (PValue::Reals(a), Some(k)) => {
+                            let mut a = a.clone();
+                            a[k] = xs[0];
+                            PValue::Reals(a)
+                        }
+                        (PValue::Reals(_), None) => PValue::Reals(xs),
+                        (PValue::Int(_), _) => PValue::Int(int.unwrap_or(xs[0] as i64)),
+                        (PValue::Bool(_), _) => PValue::Bool(xs[0] != 0.0),
+                        (other, _) => other.clone(),
+                    };
+                    if new != self.params[i] {
+                        self.params[i] = new;
+                        self.changed[i] = true;
+                        self.changed_since_build = true;
+                    }
+                }
+                _ => unreachable!("settable refused it"),
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_strings(&mut self, vrs: &[u32]) -> Result<Vec<String>, String> {
+        let mut out = Vec::new();
+        for &vr in vrs {
+            let v = self.var(vr)?;
+            match v.target {
+                Target::Param(i) => match &self.params[i] {
+                    PValue::Text(t) => out.push(t.clone()),
+                    _ => return Err(format!("variable `{}` (vr {vr}) is not a string", self.var_name(&v))),
+                },
+                _ => return Err(format!("variable `{}` (vr {vr}) is not a string", self.var_name(&v))),
+            }
+        }
+        Ok(out)
+    }
+
+    pub fn set_strings(&mut self, vrs: &[u32], values: &[String]) -> Result<(), String> {
+        for (&vr, s) in vrs.iter().zip(values) {
+            let v = self.var(vr)?;
+            self.settable(&v)?;
+            match v.target {
+                Target::Param(i) if matches!(self.params[i], PValue::Text(_)) => {
+                    let new = PValue::Text(s.clone());
+                    if new != self.params[i] {
+                        self.params[i] = new;
+                        self.changed[i] = true;
+                        self.changed_since_build = true;
+                    }
+                }
+                _ => return Err(format!("variable `{}` (vr {vr}) is not a string", self.var_name(&v))),
+            }
+        }
+        Ok(())
+    }
+
+    /// The whole instance state, as bytes (serialised form too).
+    pub fn save_state(&self) -> Result<Vec<u8>, String> {
+        let sim = self
+            .sim
+            .as_ref()
+            .ok_or("the FMU state can be taken once initialisation has built the model")?;
+        let saved = Saved {
+            token: self.manifest.token.clone(),
+            sim: sim.save_state().map_err(|e| e.to_string())?,
+            params: self.params.clone(),
+            changed: self.changed.clone(),
+            inputs: self.inputs.clone(),
+            outputs: self.outputs.clone(),
+            mode: self.mode,
+            last: self.last_successful_time,
+        };
+        let mut out = STATE_MAGIC.to_vec();
+        shipland_framework::state::save(&saved, &mut out).map_err(|e| e.to_string())?;
+        Ok(out)
+    }
+
+    pub fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let body = bytes
+            .strip_prefix(STATE_MAGIC)
+            .ok_or("not an FMU state of a shipland FMU")?;
+        let s: Saved = shipland_framework::state::load(body).map_err(|e| e.to_string())?;
+        if s.token != self.manifest.token {
+            return Err("the state is another FMU's".into());
+        }
+        if self.sim.is_none() || self.changed != s.changed || self.params != s.params {
+            self.params = s.params.clone();
+            self.changed = s.changed.clone();
+            self.build()?;
+        }
+        let sim = self.sim.as_mut().ok_or("the model is not built")?;
+        sim.load_state(&s.sim).map_err(|e| e.to_string())?;
+        self.inputs = s.inputs;
+        self.outputs = s.outputs;
+        self.mode = s.mode;
+        self.last_successful_time = s.last;
+        Ok(())
+    }
+}
+
+/// A parameter value as RON text for an override.
+fn ron_text(p: &Param, v: &PValue) -> String {
+    match v {
+        PValue::Reals(x) if p.len == 1 => format!("{:?}", x.first().copied().unwrap_or(0.0)),
+        PValue::Reals(x) => {
+            let inner: Vec<String> = x.iter().map(|x| format!("{x:?}")).collect();
+            format!("{}{}{}", p.brackets.0, inner.join(", "), p.brackets.1)
+        }
+        PValue::Int(x) => x.to_string(),
+        PValue::Bool(b) => b.to_string(),
+        PValue::Text(t) if p.ron => t.clone(),
+        PValue::Text(t) => format!("{t:?}"),
+    }
+}
+
+/// Runs `f`, turning a panic into an error.
+pub fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic".into());
+            Err(format!(
+                "internal error (a panic in shipland: {what}); please report it"
+            ))
+        }
+    }
+}
