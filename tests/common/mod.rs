@@ -85,6 +85,7 @@ pub fn rel(p: &Path) -> String {
 }
 
 /// Builds the workspace's plugin libraries (the test kit and the Silver Fox plugin)
+/// and the FMU runtime library `shipland fmu export` packs,
 /// with the profile of this test, once per test binary, and gives the folder they are
 /// in (the `shipland` binary's, where it looks for bare names). `cargo test` builds
 /// the `cdylib`s of the workspace only as test harnesses, so the tests build them.
@@ -104,6 +105,8 @@ pub fn plugin_dir() -> PathBuf {
                 "shipland-plugin-testkit",
                 "-p",
                 "shipland-silver-fox",
+                "-p",
+                "shipland-fmu-runtime",
             ])
             .current_dir(root());
             if dir.ends_with("release") {

@@ -291,7 +291,7 @@ fn params(md: &ModelDescription) -> Vec<Param> {
                         .chain(std::iter::repeat("0.0".to_string()))
                         .take(n)
                         .collect();
-                    (ParamType::Reals(n), format!("({})", vals.join(", ")))
+                    (ParamType::Reals(n), format!("[{}]", vals.join(", ")))
                 }
                 t if t.is_integer() && v.dims.is_empty() => {
                     (ParamType::Integer, v.start.as_deref().unwrap_or("0").trim().to_string())

@@ -65,6 +65,9 @@ pub struct LoadOptions {
     pub expose_open_inputs: bool,
     /// Where files are read from; the file system when `None`.
     pub loader: Option<Arc<dyn Loader>>,
+    /// Units of exposed inputs by name, for inputs whose unit would otherwise follow
+    /// what they feed (an exported component alone takes the unit its graph gave it).
+    pub input_units: BTreeMap<String, String>,
 }
 
 impl std::fmt::Debug for LoadOptions {
@@ -79,6 +82,7 @@ impl std::fmt::Debug for LoadOptions {
             .field("record", &self.record)
             .field("expose_open_inputs", &self.expose_open_inputs)
             .field("loader", &self.loader.as_ref().map(|_| "…"))
+            .field("input_units", &self.input_units)
             .finish()
     }
 }
@@ -671,8 +675,6 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
     }
 
     // 5. Units, binding `$` variables to what they are connected to.
-    // On a bench (every input open), units that follow the wiring stay unbound.
-    let lenient = opts.expose_open_inputs;
     infer_units(
         &mut blocks,
         &mut signals,
@@ -680,7 +682,7 @@ pub fn build_with(flat: Flat, registry: &Registry, opts: &LoadOptions) -> Result
         &wire_conn,
         &mut inputs,
         &ext_locs,
-        lenient,
+        opts,
     )?;
 
     // 6. A packet consumer must run at every step of its producer, or it would drop packets.
@@ -973,8 +975,11 @@ fn infer_units(
     conns: &[&super::flatten::Conn],
     inputs: &mut [ExternalInput],
     ext_locs: &[Loc],
-    lenient: bool,
+    opts: &LoadOptions,
 ) -> Result<(), Error> {
+    // On a bench (every input open), units that follow the wiring stay unbound.
+    let lenient = opts.expose_open_inputs;
+    let input_units = &opts.input_units;
     let nb = blocks.len();
     let mut edges = Vec::new();
     for (w, c) in wires.iter().zip(conns) {
@@ -1015,6 +1020,17 @@ fn infer_units(
         }
     }
     let mut bound: BTreeMap<(usize, String), Unit> = BTreeMap::new();
+    for (k, ext) in inputs.iter().enumerate() {
+        if let Some(u) = input_units.get(&ext.name) {
+            let u = Unit::parse(u).map_err(|e| {
+                Error::invalid(
+                    Some(ext_locs[k].clone()),
+                    format!("the unit given to input `{}`: {e}", ext.name),
+                )
+            })?;
+            bound.insert((nb + k, "ext".to_string()), u);
+        }
+    }
     let eff = |bound: &BTreeMap<(usize, String), Unit>, e: &UnitEnd| -> Option<Unit> {
         match e.unit.variable() {
             Some(v) => bound.get(&(e.owner, v.to_string())).cloned(),

@@ -5,9 +5,12 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
+use crate::cabi::{
+    Component, deserialize, free_state, get_state, serialize, set_state, slice, slice_mut, state_size, text, with,
+};
 use crate::{Instance, Status, guarded};
 use shipland_fmi::export::manifest::Ty;
-use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::ffi::{CString, c_char, c_int, c_uint, c_void};
 use std::path::PathBuf;
 
 type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
@@ -20,24 +23,6 @@ pub struct CallbackFunctions {
     pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
     pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
     pub component_environment: *mut c_void,
-}
-
-/// What a `fmi2Component` points to.
-struct Component {
-    inst: Instance,
-    /// Strings handed out by fmi2GetString, valid until the next call.
-    strings: Vec<CString>,
-}
-
-const ERROR: c_int = 3;
-
-unsafe fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        // SAFETY: the importer passes NUL-terminated strings.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
 }
 
 /// The folder of a `file:` URI (`file:///a/b`, `file:/a/b`, `file://localhost/a/b`).
@@ -65,43 +50,6 @@ pub fn uri_to_path(uri: &str) -> Result<PathBuf, String> {
         i += 1;
     }
     Ok(PathBuf::from(String::from_utf8_lossy(&bytes).into_owned()))
-}
-
-/// Runs `f` on the instance behind `c`, logging an error; gives the status.
-unsafe fn with(c: *mut c_void, what: &str, f: impl FnOnce(&mut Component) -> Result<Status, String>) -> c_int {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: `c` is a pointer fmi2Instantiate returned and fmi2FreeInstance has not freed.
-    let comp = unsafe { &mut *(c as *mut Component) };
-    match guarded(|| f(comp)) {
-        Ok(s) => s as c_int,
-        Err(e) => {
-            comp.inst.log(Status::Error, &format!("{what}: {e}"));
-            if what == "fmi2DoStep" {
-                comp.inst.mode = crate::Mode::Error;
-            }
-            ERROR
-        }
-    }
-}
-
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> &'a [T] {
-    if n == 0 || p.is_null() {
-        &[]
-    } else {
-        // SAFETY: the importer passes arrays of n elements.
-        unsafe { std::slice::from_raw_parts(p, n) }
-    }
-}
-
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
-    if n == 0 || p.is_null() {
-        &mut []
-    } else {
-        // SAFETY: the importer passes arrays of n elements.
-        unsafe { std::slice::from_raw_parts_mut(p, n) }
-    }
 }
 
 #[unsafe(no_mangle)]
@@ -390,86 +338,34 @@ pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> c_int {
     }
 }
 
-/// The state handed out by fmi2GetFMUstate: the serialised instance state.
-type State = Vec<u8>;
-
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int {
     // SAFETY: see `with`; `state` is the importer's out-pointer.
-    unsafe {
-        with(c, "fmi2GetFMUstate", |comp| {
-            if state.is_null() {
-                return Err("a null FMUstate pointer".into());
-            }
-            let bytes = comp.inst.save_state()?;
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(bytes)) as *mut c_void;
-            } else {
-                *(*state as *mut State) = bytes;
-            }
-            Ok(Status::Ok)
-        })
-    }
+    unsafe { with(c, "fmi2GetFMUstate", |comp| get_state(comp, state)) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> c_int {
-    // SAFETY: see `with`; `state` is one fmi2GetFMUstate or fmi2DeSerializeFMUstate made.
-    unsafe {
-        with(c, "fmi2SetFMUstate", |comp| {
-            if state.is_null() {
-                return Err("a null FMUstate".into());
-            }
-            comp.inst.load_state(&*(state as *const State))?;
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: see `with`.
+    unsafe { with(c, "fmi2SetFMUstate", |comp| set_state(comp, state)) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    // SAFETY: see `with`; the state was made by Box::into_raw here.
-    unsafe {
-        with(c, "fmi2FreeFMUstate", |_| {
-            if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut State));
-                *state = std::ptr::null_mut();
-            }
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: see `with`.
+    unsafe { with(c, "fmi2FreeFMUstate", |_| free_state(state)) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int {
     // SAFETY: see `with`.
-    unsafe {
-        with(c, "fmi2SerializedFMUstateSize", |_| {
-            if state.is_null() || size.is_null() {
-                return Err("a null pointer".into());
-            }
-            *size = (*(state as *const State)).len();
-            Ok(Status::Ok)
-        })
-    }
+    unsafe { with(c, "fmi2SerializedFMUstateSize", |_| state_size(state, size)) }
 }
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, out: *mut u8, size: usize) -> c_int {
-    // SAFETY: see `with`; `out` has `size` bytes.
-    unsafe {
-        with(c, "fmi2SerializeFMUstate", |_| {
-            if state.is_null() {
-                return Err("a null FMUstate".into());
-            }
-            let s = &*(state as *const State);
-            if size < s.len() {
-                return Err(format!("the buffer has {size} bytes; the state needs {}", s.len()));
-            }
-            slice_mut(out, s.len()).copy_from_slice(s);
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: see `with`.
+    unsafe { with(c, "fmi2SerializeFMUstate", |_| serialize(state, out, size)) }
 }
 
 #[unsafe(no_mangle)]
@@ -479,23 +375,8 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut *mut c_void,
 ) -> c_int {
-    // SAFETY: see `with`; `bytes` has `size` bytes.
-    unsafe {
-        with(c, "fmi2DeSerializeFMUstate", |_| {
-            if state.is_null() {
-                return Err("a null FMUstate pointer".into());
-            }
-            let b = slice(bytes, size).to_vec();
-            if !b.starts_with(crate::STATE_MAGIC) {
-                return Err("these bytes are not a serialised state of a shipland FMU".into());
-            }
-            if !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut State));
-            }
-            *state = Box::into_raw(Box::new(b)) as *mut c_void;
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: see `with`.
+    unsafe { with(c, "fmi2DeSerializeFMUstate", |_| deserialize(bytes, size, state)) }
 }
 
 #[unsafe(no_mangle)]

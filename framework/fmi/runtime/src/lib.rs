@@ -14,6 +14,7 @@
 //! The kinds an exported model can use are the built-in ones and those of the
 //! plugins it names (packed with it).
 
+mod cabi;
 pub mod fmi2;
 pub mod fmi3;
 
@@ -206,6 +207,7 @@ impl Instance {
                 stop: StopChoice::None,
                 prefix: m.prefix.clone(),
                 sets,
+                input_units: m.input_units.clone(),
                 ..LoadOptions::default()
             },
         )
@@ -303,13 +305,16 @@ impl Instance {
         }
         let ns = h * 1e9;
         let k = (ns / base).round();
-        if !(k >= 1.0) || (k * base - ns).abs() > 1e-6 * ns.abs().max(1.0) {
+        if k.is_nan() || k < 1.0 || (k * base - ns).abs() > 1e-6 * ns.abs().max(1.0) {
             return Err(format!(
                 "a communication step of {h} s is not a whole number of the FMU's base step {} s",
                 base / 1e9
             ));
         }
-        let r = sim.advance(k as u64, &mut NoObserver).and_then(|_| sim.output());
+        let r = match sim.advance(k as u64, &mut NoObserver) {
+            Ok(_) => sim.output(),
+            Err(e) => Err(e),
+        };
         let lines = sim.take_log();
         let mut status = Status::Ok;
         for l in &lines {
@@ -384,10 +389,9 @@ impl Instance {
         if vrs
             .iter()
             .any(|&vr| matches!(self.var(vr).map(|v| v.target), Ok(Target::Output(_))))
+            && (self.mode == Mode::Instantiated || self.mode == Mode::Initialization)
         {
-            if self.mode == Mode::Instantiated || self.mode == Mode::Initialization {
-                self.ensure_built()?;
-            }
+            self.ensure_built()?;
         }
         let mut out = Vec::new();
         for &vr in vrs {

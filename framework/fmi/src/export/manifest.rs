@@ -16,6 +16,8 @@ pub struct Manifest {
     pub model_identifier: String,
     /// The guid (FMI 2.0) or instantiation token (FMI 3.0); instantiation checks it.
     pub token: String,
+    /// What was exported: `the subgraph uav of autoland_calm.ron`.
+    pub what: String,
     /// The graph to load, relative to `resources/model/`.
     pub graph: String,
     /// Where the part sat in its graph (`uav`): names and random streams as there.
@@ -24,6 +26,8 @@ pub struct Manifest {
     pub base_step_ns: u64,
     /// Overrides that reached the part from the graph around it, in `--set` form.
     pub sets: Vec<String>,
+    /// Units of inputs that would follow the wiring (a component exported alone).
+    pub input_units: std::collections::BTreeMap<String, String>,
     /// The external inputs, by name, in value-reference order.
     pub inputs: Vec<Port>,
     /// The outputs: an exposed output's name, or a signal's (`uav/airframe.position`).

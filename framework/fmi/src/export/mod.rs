@@ -33,6 +33,11 @@
 //! co-simulation FMU; parts without feedthrough from inputs to outputs (the UAV)
 //! step exactly as in their graph.
 
+#![expect(
+    clippy::result_large_err,
+    reason = "the framework's Error carries its places by value; an export builds one at most"
+)]
+
 pub mod manifest;
 
 use crate::md::FmiVersion;
@@ -97,6 +102,8 @@ struct Part {
     prefix: Option<String>,
     sets: Vec<String>,
     name: String,
+    /// Units of the exposed inputs of a component alone.
+    input_units: BTreeMap<String, String>,
 }
 
 /// Finds the file of subgraph entry `path` (`uav`, `a/b`) starting from `graph`.
@@ -133,6 +140,7 @@ fn find_part(graph: &Path, whole: &Model, part: Option<&str>) -> Result<Part, Er
             prefix: None,
             sets: Vec::new(),
             name,
+            input_units: BTreeMap::new(),
         });
     };
     let under = format!("{p}/");
@@ -157,6 +165,19 @@ fn find_part(graph: &Path, whole: &Model, part: Option<&str>) -> Result<Part, Er
             .iter()
             .map(|o| format!("\"{0}\": \"{leaf_name}.{0}\"", o.name))
             .collect();
+        let params = if b.params.trim().is_empty() {
+            "()".to_string()
+        } else {
+            b.params.trim().to_string()
+        };
+        // Units that follow the wiring: those the component had in its graph.
+        let input_units = b
+            .decl
+            .inputs
+            .iter()
+            .filter(|i| i.port.unit.variable().is_none())
+            .map(|i| (i.port.name.clone(), i.port.unit.to_string()))
+            .collect();
         let text = format!(
             "// The component `{p}` of {graph}, alone, exported as an FMU by shipland.\nGraph(\n    name: \"{leaf_name}\",\n    components: [\n        (name: \"{leaf_name}\", kind: \"{kind}\", rate_hz: {rate:?}, params: {params}),\n    ],\n    inputs: {{ {inputs} }},\n    outputs: {{ {outputs} }},\n)\n",
             graph = graph
@@ -164,11 +185,6 @@ fn find_part(graph: &Path, whole: &Model, part: Option<&str>) -> Result<Part, Er
                 .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
             kind = b.kind,
             rate = 1e9 / b.rate.period_ns() as f64,
-            params = if b.params.trim().is_empty() {
-                "()"
-            } else {
-                b.params.trim()
-            },
             inputs = inputs.join(", "),
             outputs = outputs.join(", "),
         );
@@ -179,6 +195,7 @@ fn find_part(graph: &Path, whole: &Model, part: Option<&str>) -> Result<Part, Er
             prefix: parent,
             sets: Vec::new(),
             name: leaf_name,
+            input_units,
         });
     }
     if !whole.blocks.iter().any(|b| b.path.starts_with(&under)) {
@@ -216,6 +233,7 @@ fn find_part(graph: &Path, whole: &Model, part: Option<&str>) -> Result<Part, Er
             .flat_map(inherited)
             .collect(),
         name: leaf_name,
+        input_units: BTreeMap::new(),
     })
 }
 
@@ -316,11 +334,12 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
         stop: StopChoice::None,
         prefix: part.prefix.clone(),
         sets: part.sets.clone(),
+        input_units: part.input_units.clone(),
         ..LoadOptions::default()
     };
     let mut memory = None;
     if let Some(text) = &part.synthetic {
-        let mut m = whole.memory_loader(&shipland_framework::graph::loader::FileLoader::default())?;
+        let mut m = whole.memory_loader(&shipland_framework::graph::loader::FileLoader)?;
         m.insert(&part.file, text.as_bytes().to_vec());
         let m: std::sync::Arc<dyn shipland_framework::graph::loader::Loader> = std::sync::Arc::new(m);
         memory = Some(m.clone());
@@ -453,11 +472,11 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
         .iter()
         .map(|f| (abs(&f.path), f.text.as_bytes().to_vec()))
         .collect();
-    if let Some(m) = &memory {
-        if let Ok(b) = m.read(&part.file, shipland_framework::graph::loader::MAX_DATA_BYTES) {
-            texts.retain(|(p, _)| *p != abs(&part.file));
-            texts.push((abs(&part.file), b.to_vec()));
-        }
+    if let Some(m) = &memory
+        && let Ok(b) = m.read(&part.file, shipland_framework::graph::loader::MAX_DATA_BYTES)
+    {
+        texts.retain(|(p, _)| *p != abs(&part.file));
+        texts.push((abs(&part.file), b.to_vec()));
     }
     let mut plugins = Vec::new();
     for f in &model.files {
@@ -539,11 +558,22 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
         fmi: if v2 { 2 } else { 3 },
         model_identifier: model_identifier.clone(),
         token: String::new(),
+        what: {
+            let file = graph
+                .file_name()
+                .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+            match (&opts.part, &part.synthetic) {
+                (None, _) => format!("the graph {file}"),
+                (Some(p), Some(_)) => format!("the component {p} of {file}"),
+                (Some(p), None) => format!("the subgraph {p} of {file}"),
+            }
+        },
         graph: graph_rel,
         prefix: part.prefix.clone(),
         seed: model.seed,
         base_step_ns: model.base_ns,
         sets: part.sets.clone(),
+        input_units: part.input_units.clone(),
         inputs: inputs.iter().map(|(p, _)| p.clone()).collect(),
         outputs: outputs.clone(),
         params,
@@ -825,19 +855,22 @@ fn start_numbers(v: &Value) -> Vec<String> {
     }
 }
 
+/// A variable's name, type, length, shape, unit, description, causality and start values.
+type VarFacts<'a> = (
+    String,
+    Ty,
+    usize,
+    Option<String>,
+    Option<String>,
+    String,
+    &'a str,
+    Option<Vec<String>>,
+);
+
 fn variable(m: &Manifest, v: &Var, input_starts: &[Value]) -> String {
     let v2 = m.fmi == 2;
     let mut s = String::new();
-    let (name, ty, len, shape, unit, description, causality, start): (
-        String,
-        Ty,
-        usize,
-        Option<String>,
-        Option<String>,
-        String,
-        &str,
-        Option<Vec<String>>,
-    ) = match v.target {
+    let (name, ty, len, shape, unit, description, causality, start): VarFacts = match v.target {
         Target::Time => {
             let _ = writeln!(
                 s,
