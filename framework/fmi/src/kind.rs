@@ -418,6 +418,14 @@ impl FmuKind {
         out
     }
 
+    /// The inputs: (port name, type, unit).
+    pub fn input_ports(&self) -> Vec<(String, ValueType, String)> {
+        match &self.inputs {
+            Ok(ps) => ps.iter().map(|p| (p.name.clone(), p.ty.clone(), p.unit.clone())).collect(),
+            Err(_) => Vec::new(),
+        }
+    }
+
     fn mapping(&self) -> Vec<String> {
         let mut out = Vec::new();
         for (what, ports) in [("input", &self.inputs), ("output", &self.outputs)] {
