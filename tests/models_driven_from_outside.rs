@@ -64,21 +64,24 @@ fn a_subgraph_file_is_a_model_with_its_exposed_ports() {
         outputs,
         [
             "airspeed",
+            "approach_airspeed",
             "baro_altitude",
             "euler",
             "gps_measured_at",
             "gps_position",
             "gps_valid",
             "position",
-            "velocity"
+            "velocity",
+            "wing_span",
         ]
     );
     // Without a prefix the leaves are named as in the file; with one, as in a parent.
     assert!(m.block("airframe").is_some());
     let prefixed = driven(UAV, Some("uav"));
     assert!(prefixed.model().block("uav/airframe").is_some());
+    let position = prefixed.model().output("position").unwrap();
     assert_eq!(
-        prefixed.model().signals[prefixed.model().outputs[6].signal].name,
+        prefixed.model().signals[prefixed.model().outputs[position].signal].name,
         "uav/airframe.position"
     );
 }

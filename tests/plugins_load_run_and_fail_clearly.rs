@@ -199,7 +199,8 @@ fn the_autoland_with_the_plugin_uav_is_bit_identical_to_the_native_one() {
     assert!(r.status.success(), "{}{}", text(&r.stdout), text(&r.stderr));
     let a: serde_json::Value = serde_json::from_slice(&std::fs::read(native.join("summary.json")).unwrap()).unwrap();
     let b: serde_json::Value = serde_json::from_slice(&std::fs::read(plugin.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(a["reports"], b["reports"]);
+    assert!(a["results"]["net"]["impact.error_m"].is_number(), "{a}");
+    assert_eq!(a["results"], b["results"]);
 }
 
 /// Compiles C source into a shared library in `dir`.

@@ -84,7 +84,7 @@ pub fn rel(p: &Path) -> String {
     p.strip_prefix(root()).unwrap_or(p).display().to_string()
 }
 
-/// Builds the workspace's plugin libraries (the test kit and the Silver Fox plugin)
+/// Builds the workspace's plugin libraries (the test kit, the Silver Fox and the Aerosonde)
 /// with the profile of this test, once per test binary, and gives the folder they are
 /// in (the `shipland` binary's, where it looks for bare names). `cargo test` builds
 /// the `cdylib`s of the workspace only as test harnesses, so the tests build them.
@@ -104,6 +104,8 @@ pub fn plugin_dir() -> PathBuf {
                 "shipland-plugin-testkit",
                 "-p",
                 "shipland-silver-fox",
+                "-p",
+                "shipland-aerosonde",
             ])
             .current_dir(root());
             if dir.ends_with("release") {

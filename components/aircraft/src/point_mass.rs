@@ -58,6 +58,18 @@ pub struct PointMassParams {
     /// Zero-lift angle of attack α_0, relative to the fuselage datum.
     #[schemars(extend("unit" = "deg", "range" = "[-20, 20]"))]
     pub alpha_zero_lift_deg: f64,
+    /// Wing span b, published as `wing_span` (the net's capture region).
+    ///
+    /// Not in the equations of motion (the polar's k carries the aspect ratio).
+    #[schemars(extend("unit" = "m", "range" = "[0.01, 100]"))]
+    pub span_m: f64,
+    /// Approach airspeed, published as `approach_airspeed`: the speed the ground
+    /// station asks along the glideslope.
+    ///
+    /// Above the level stall speed at sea level, √(2 m g / (ρ0 S C_Lmax)) (checked
+    /// in `build`).
+    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
+    pub approach_airspeed_mps: f64,
     /// Position at t = 0 in {U}.
     #[schemars(extend("unit" = "m", "range" = "[-1e7, 1e7]"))]
     pub position_m: Vec3,
@@ -170,6 +182,8 @@ struct PointMassState {
 /// | out `mass` | `f64` | `kg` | the block's | no |
 /// | out `alpha` | `f64` | `rad` | the block's | no |
 /// | out `euler` | `Vec3` | `rad` | the block's | no (roll φ, pitch θ, yaw μ) |
+/// | out `approach_airspeed` | `f64` | `m/s` | the block's | no (`approach_airspeed_mps`, constant) |
+/// | out `wing_span` | `f64` | `m` | the block's | no (`span_m`, constant) |
 ///
 /// # Example
 /// Trimmed level flight: thrust equal to the drag, n_z = 1, wings level.
@@ -189,6 +203,8 @@ struct PointMassState {
 /// ```
 pub struct PointMassAircraft {
     aero: Aero,
+    approach_airspeed_mps: f64,
+    span_m: f64,
     dt: f64,
     state: PointMassState,
     n_z: InputPort<f64>,
@@ -210,6 +226,8 @@ struct Outputs {
     mass: OutputPort<f64>,
     alpha: OutputPort<f64>,
     euler: OutputPort<Vec3>,
+    approach_airspeed: OutputPort<f64>,
+    wing_span: OutputPort<f64>,
 }
 
 /// The inputs held over one step.
@@ -284,9 +302,17 @@ impl Kind for PointMassAircraft {
             mass: b.output::<f64>("mass", "kg", "mass, falling as fuel burns"),
             alpha: b.output::<f64>("alpha", "rad", "angle of attack"),
             euler: b.output::<Vec3>("euler", "rad", "roll φ, pitch θ = γ + α, yaw μ"),
+            approach_airspeed: b.output::<f64>(
+                "approach_airspeed",
+                "m/s",
+                "the vehicle's approach airspeed (approach_airspeed_mps)",
+            ),
+            wing_span: b.output::<f64>("wing_span", "m", "the vehicle's wing span (span_m)"),
         };
         Ok(Box::new(PointMassAircraft {
             aero,
+            approach_airspeed_mps: p.approach_airspeed_mps,
+            span_m: p.span_m,
             dt: b.dt_s(),
             state: PointMassState {
                 xi,
@@ -305,7 +331,8 @@ impl Kind for PointMassAircraft {
 }
 
 /// The aerodynamics of the airframe part of `p`, refused when C_Lmin is more than
-/// ten times C_Lmax in size. Each number is taken as the kind's schema admits it
+/// ten times C_Lmax in size or the approach airspeed is not above the level stall
+/// speed at sea level. Each number is taken as the kind's schema admits it
 /// (the kind checks them before `build`; the shipped files are in range).
 pub fn airframe(p: &PointMassParams) -> Result<Aero, String> {
     if p.cl_min < -10.0 * p.cl_max {
@@ -313,6 +340,14 @@ pub fn airframe(p: &PointMassParams) -> Result<Aero, String> {
             "cl_min ({}) must be at least -10 × cl_max ({}); the most negative lift coefficient, at the inverted stall",
             p.cl_min,
             -10.0 * p.cl_max
+        ));
+    }
+    let stall_mps = math::sqrt(2.0 * p.mass_kg * G / (aero::RHO0 * p.wing_area_m2 * p.cl_max));
+    if p.approach_airspeed_mps <= stall_mps {
+        return Err(format!(
+            "approach_airspeed_mps ({}) must be above the level stall speed at sea level, {stall_mps:.2} m/s \
+             (√(2 m g / (ρ0 S C_Lmax)) from mass_kg, wing_area_m2 and cl_max)",
+            p.approach_airspeed_mps
         ));
     }
     Ok(Aero {
@@ -401,6 +436,8 @@ impl Component for PointMassAircraft {
         ctx.set(o.mass, xi[M]);
         ctx.set(o.alpha, f.alpha_rad);
         ctx.set(o.euler, [s.phi, xi[GAMMA] + f.alpha_rad, xi[MU]]);
+        ctx.set(o.approach_airspeed, self.approach_airspeed_mps);
+        ctx.set(o.wing_span, self.span_m);
         Ok(())
     }
 
@@ -735,6 +772,11 @@ mod tests {
                 "cl_min must be within [-3, 0] (got 0.5); most negative lift coefficient C_Lmin, at the inverted stall",
             ),
             (
+                "(approach_airspeed_mps: 15.0)",
+                "approach_airspeed_mps (15) must be above the level stall speed at sea level, 15.17 m/s \
+                 (√(2 m g / (ρ0 S C_Lmax)) from mass_kg, wing_area_m2 and cl_max)",
+            ),
+            (
                 "(cl_max: 0.1, cl_min: -2.0)",
                 "cl_min (-2) must be at least -10 × cl_max (-1); the most negative lift coefficient, at the inverted \
                  stall",
@@ -747,7 +789,27 @@ mod tests {
         let err = Harness::new(&reg, "point_mass_aircraft", "(wing_span_m: 2.4)", 100.0)
             .err()
             .unwrap();
-        assert_eq!(err, "unknown parameter `wing_span_m`; did you mean `wing_area_m2`?");
+        assert_eq!(err, "unknown parameter `wing_span_m`; did you mean `span_m`?");
+    }
+
+    #[test]
+    fn it_publishes_its_approach_airspeed_and_span_at_every_step() {
+        // The vehicle's own figures (models/vehicles/silver_fox.ron), for the ground
+        // station and the net: constant outputs, given before the first update too.
+        let mut h = bench("()");
+        for k in 0..3 {
+            if k > 0 {
+                set(&mut h, 1.0, 0.0, 10.0, 0.0);
+                h.step().unwrap();
+            }
+            h.output_only().unwrap();
+            assert_eq!(h.f64("approach_airspeed").unwrap(), 20.0);
+            assert_eq!(h.f64("wing_span").unwrap(), 2.4);
+        }
+        let mut h = bench("(approach_airspeed_mps: 31.5, span_m: 3.1)");
+        h.output_only().unwrap();
+        assert_eq!(h.f64("approach_airspeed").unwrap(), 31.5);
+        assert_eq!(h.f64("wing_span").unwrap(), 3.1);
     }
 
     #[test]

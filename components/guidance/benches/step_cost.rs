@@ -17,6 +17,7 @@ fn kinds(c: &mut Criterion) {
     // The glideslope at 20 Hz, fed a new pair of fixes every fourth step.
     let mut gs = Harness::new(&reg, "glideslope", "()", 20.0).unwrap();
     gs.set_input("net_altitude", Value::F64(9.0)).unwrap();
+    gs.set_input("approach_airspeed", Value::F64(20.0)).unwrap();
     gs.set_input("p1_valid", Value::Bool(true)).unwrap();
     gs.set_input("p2_valid", Value::Bool(true)).unwrap();
     let ports = ["p1", "p2", "p1_measured_at", "p2_measured_at"].map(|p| gs.input_index(p).unwrap());
@@ -63,6 +64,7 @@ fn kinds(c: &mut Criterion) {
     ni.set_input("net_p2", Value::Vec3([-45.0, 3.0, 11.0])).unwrap();
     ni.set_input("net_center", Value::Vec3([-45.0, 0.0, 9.0])).unwrap();
     ni.set_input("net_normal", Value::Vec3([-1.0, 0.0, 0.0])).unwrap();
+    ni.set_input("wing_span", Value::F64(2.4)).unwrap();
     let position = ni.input_index("position").unwrap();
     let mut m = 0u64;
     g.bench_function("net_impact (Harness::step)", |b| {

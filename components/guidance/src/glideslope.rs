@@ -3,9 +3,11 @@
 //! receivers and the net's barometer — never from the ship's truth.
 //!
 //! Calls, at each of the block's steps at time t:
-//! - `output` reads no input: it propagates the latest estimates to t (the net's
-//!   centre with its estimated velocity: this compensates the DGPS latency) and
-//!   writes the glideslope built from them. So the block breaks every loop.
+//! - `output` reads only `approach_airspeed` (the vehicle's constant, passed on as
+//!   `v_c`): it propagates the latest estimates to t (the net's centre with its
+//!   estimated velocity: this compensates the DGPS latency) and writes the
+//!   glideslope built from them. So the block breaks every loop through the net's
+//!   sensors.
 //! - `update` reads the inputs at t: when both receivers have published a fix
 //!   newer than the last one used, the pair is taken at its instant of validity
 //!   (`measured_at`): the centre filter and the diagonal's heading are updated
@@ -15,6 +17,7 @@ use crate::estimation::{Track, TrackerParams};
 use crate::geometry::{self, Glideslope};
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
+use shipland_framework::check;
 use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -29,11 +32,6 @@ pub struct GlideslopeParams {
     /// Glideslope length d, from its top p0 to the net's centre.
     #[schemars(extend("unit" = "m", "range" = "(0, 10000]"))]
     pub length_m: f64,
-    /// Speed wanted along the glideslope v_c, air-relative.
-    ///
-    /// Within the airframe's airspeed range, 1–150 m/s.
-    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
-    pub speed_mps: f64,
     /// Tuning of the filter on the net's centre (the mean of the two antennas).
     pub center_filter: TrackerParams,
     /// Error of the diagonal p2 − p1 per horizontal axis.
@@ -54,6 +52,9 @@ pub struct GlideslopeParams {
     #[schemars(extend("unit" = "deg", "range" = "(0, 180]"))]
     pub valid_heading_sigma_deg: f64,
 }
+
+/// The approach airspeeds the block passes on, m/s: the airframes' schema range.
+pub const APPROACH_AIRSPEED_MPS: (f64, f64) = (1.0, 150.0);
 
 /// What the estimator remembers between steps.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -121,6 +122,11 @@ struct Estimate {
 /// is the fused standard deviation by the filter's own (white-noise) accounting:
 /// the receivers' slowly wandering errors make the true one somewhat larger.
 ///
+/// **Speed.** v_c, the airspeed wanted along the glideslope, is the vehicle's own
+/// approach airspeed: input `approach_airspeed` (a UAV subgraph's, from its
+/// airframe's parameter file), passed on unchanged. A value outside 1–150 m/s (the
+/// airframes' airspeed range) stops the run with the port's name.
+///
 /// **Valid** once both receivers and the barometer have been heard and
 /// `heading_sigma` is below `valid_heading_sigma_deg`; before that every vector
 /// output is 0.
@@ -132,6 +138,7 @@ struct Estimate {
 /// | in `p1_valid`, `p2_valid` | `bool` | `1` | any | no |
 /// | in `p1_measured_at`, `p2_measured_at` | `f64` | `s` | any | no |
 /// | in `net_altitude` | `f64` | `m` | any | no |
+/// | in `approach_airspeed` | `f64` | `m/s` | any (the UAV's) | → `v_c` |
 /// | out `p_t` | `Vec3` | `m` | the block's | no (state, propagated to t) |
 /// | out `n_hat` | `Vec3` | `1` | the block's | no |
 /// | out `p0` | `Vec3` | `m` | the block's | no |
@@ -139,7 +146,7 @@ struct Estimate {
 /// | out `net_velocity` | `Vec3` | `m/s` | the block's | no (z = 0: stabilised) |
 /// | out `heading` | `f64` | `rad` | the block's | no |
 /// | out `heading_sigma` | `f64` | `rad` | the block's | no |
-/// | out `v_c` | `f64` | `m/s` | the block's | no (the parameter) |
+/// | out `v_c` | `f64` | `m/s` | the block's | `approach_airspeed` |
 /// | out `valid` | `bool` | `1` | the block's | no |
 ///
 /// # Example
@@ -149,6 +156,7 @@ struct Estimate {
 /// # let registry = shipland_guidance::registry();
 /// let mut h = Harness::new(&registry, "glideslope", "()", 20.0)?;
 /// h.set_input("net_altitude", Value::F64(9.0))?;
+/// h.set_input("approach_airspeed", Value::F64(20.0))?; // the UAV's
 /// for k in 0..200 {
 ///     // 5 Hz fixes of the corners (W 6 m, H 4 m, centre at x = −45 + 10 t, 9 m up).
 ///     let t_m = 0.2 * (k / 4) as f64;
@@ -170,7 +178,6 @@ struct Estimate {
 pub struct GlideslopeEstimator {
     gamma_rad: f64,
     length_m: f64,
-    speed_mps: f64,
     center_tuning: TrackerParams,
     diagonal_sigma_m: f64,
     diagonal_tau_s: f64,
@@ -190,6 +197,7 @@ struct Inputs {
     p2_valid: InputPort<bool>,
     p2_at: InputPort<f64>,
     net_altitude: InputPort<f64>,
+    approach_airspeed: InputPort<f64>,
 }
 
 struct Outputs {
@@ -216,7 +224,7 @@ impl Kind for GlideslopeEstimator {
 
     fn build(p: GlideslopeParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
         // The schema checked every number against its range.
-        let (gamma_deg, length_m, speed_mps) = (p.gamma_deg, p.length_m, p.speed_mps);
+        let (gamma_deg, length_m) = (p.gamma_deg, p.length_m);
         let (diagonal_sigma_m, diagonal_tau_s) = (p.diagonal_sigma_m, p.diagonal_tau_s);
         let (height_tau_s, valid_sigma) = (p.height_tau_s, p.valid_heading_sigma_deg);
         let inputs = Inputs {
@@ -231,6 +239,11 @@ impl Kind for GlideslopeEstimator {
             p2_valid: b.input::<bool>("p2_valid", "1", "whether antenna 2 has a fix"),
             p2_at: b.input::<f64>("p2_measured_at", "s", "instant of validity of p2"),
             net_altitude: b.input::<f64>("net_altitude", "m", "the net barometer's altitude (z in {U})"),
+            approach_airspeed: b.input::<f64>(
+                "approach_airspeed",
+                "m/s",
+                "the UAV's approach airspeed (its airframe's), passed on as v_c",
+            ),
         };
         let outputs = Outputs {
             p_t: b.output::<Vec3>("p_t", "m", "estimated net centre now: the glideslope's bottom end"),
@@ -243,10 +256,10 @@ impl Kind for GlideslopeEstimator {
             v_c: b.output::<f64>("v_c", "m/s", "speed wanted along the glideslope (air-relative)"),
             valid: b.output::<bool>("valid", "1", "whether the glideslope is known well enough to fly"),
         };
+        b.feedthrough(inputs.approach_airspeed, outputs.v_c);
         Ok(Box::new(GlideslopeEstimator {
             gamma_rad: gamma_deg.to_radians(),
             length_m,
-            speed_mps,
             center_tuning: p.center_filter,
             diagonal_sigma_m,
             diagonal_tau_s,
@@ -330,8 +343,18 @@ impl GlideslopeEstimator {
 
 impl Component for GlideslopeEstimator {
     fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        let v_c = ctx.input(self.inputs.approach_airspeed);
+        if !(APPROACH_AIRSPEED_MPS.0..=APPROACH_AIRSPEED_MPS.1).contains(&v_c) {
+            return Err(StepError(format!(
+                "input `approach_airspeed` is {} m/s, outside [{}, {}] m/s (the airframes' airspeed range); check \
+                 what feeds it (a UAV's `approach_airspeed`, its airframe's `approach_airspeed_mps`)",
+                check::short_number(v_c),
+                APPROACH_AIRSPEED_MPS.0,
+                APPROACH_AIRSPEED_MPS.1
+            )));
+        }
         let o = &self.outputs;
-        ctx.set(o.v_c, self.speed_mps);
+        ctx.set(o.v_c, v_c);
         match self.estimate(ctx.time_s()) {
             Some(e) => {
                 ctx.set(o.p_t, e.line.p_t.into());
@@ -406,6 +429,13 @@ mod tests {
         crate::vec3(h, port).unwrap()
     }
 
+    /// A bench at `rate_hz`, its UAV's approach airspeed 20 m/s.
+    fn bench(rate_hz: f64) -> Harness {
+        let mut h = Harness::new(&crate::registry(), "glideslope", "()", rate_hz).unwrap();
+        h.set_input("approach_airspeed", Value::F64(20.0)).unwrap();
+        h
+    }
+
     #[test]
     fn the_latency_is_compensated_with_the_estimated_velocity() {
         // Fixes published 0.12 s after their instant of validity (5 Hz, as the
@@ -413,8 +443,7 @@ mod tests {
         // *now*, not 0.12 s ago (1.2 m behind at 10 m/s). Noise-free: only the
         // start's transient is left (it decays with the filter's ≈ 0.07 rad/s
         // bandwidth: after 120 s, e^(−8) of metres).
-        let reg = crate::registry();
-        let mut h = Harness::new(&reg, "glideslope", "()", 20.0).unwrap();
+        let mut h = bench(20.0);
         let psi = 0.3;
         let v = [10.0 * math::cos(psi), 10.0 * math::sin(psi)];
         h.set_input("net_altitude", Value::F64(9.0)).unwrap();
@@ -445,11 +474,10 @@ mod tests {
         // every 0.2 s (a = 1 − e^(−0.02), variance × a/(2 − a) = 0.01) would still
         // leave ≈ 1.15°. The fused heading rests on the track's course: after 60 s
         // its σ by the filter is a few hundredths of a degree. 200 runs of 60 s.
-        let reg = crate::registry();
         let mut rng = RngStream::new(9, "glideslope", "test");
         let (mut s2, mut claimed2, runs) = (0.0, 0.0, 200);
         for _ in 0..runs {
-            let mut h = Harness::new(&reg, "glideslope", "()", 5.0).unwrap();
+            let mut h = bench(5.0);
             h.set_input("net_altitude", Value::F64(9.0)).unwrap();
             for k in 0..300 {
                 let t = 0.2 * k as f64;
@@ -482,8 +510,7 @@ mod tests {
         // diagonal's horizontal direction does not depend on roll), and its height
         // moves by at most the heave's amplitude through the τ = 10 s low-pass:
         // 1 m / √(1 + (10 · 2π/9)²) ≈ 0.14 m.
-        let reg = crate::registry();
-        let mut h = Harness::new(&reg, "glideslope", "()", 20.0).unwrap();
+        let mut h = bench(20.0);
         let mut lo: f64 = f64::INFINITY;
         let mut hi: f64 = f64::NEG_INFINITY;
         for k in 0..4000 {
@@ -522,8 +549,7 @@ mod tests {
 
     #[test]
     fn it_is_invalid_until_it_has_heard_everything() {
-        let reg = crate::registry();
-        let mut h = Harness::new(&reg, "glideslope", "()", 20.0).unwrap();
+        let mut h = bench(20.0);
         h.step().unwrap();
         assert_eq!(h.output("valid").unwrap(), &Value::Bool(false));
         assert_eq!(vec3(&h, "tangent"), [0.0; 3]);
@@ -533,6 +559,23 @@ mod tests {
         h.step().unwrap();
         assert_eq!(h.output("valid").unwrap(), &Value::Bool(false));
         assert!(h.f64("heading_sigma").unwrap() > 0.1);
+    }
+
+    #[test]
+    fn v_c_is_the_uav_s_approach_airspeed_and_one_out_of_range_stops_the_run() {
+        // Passed on at the same instant (feedthrough), whatever the estimator knows.
+        let mut h = bench(20.0);
+        h.step().unwrap();
+        assert_eq!(h.f64("v_c").unwrap(), 20.0);
+        h.set_input("approach_airspeed", Value::F64(22.8)).unwrap();
+        h.output_only().unwrap();
+        assert_eq!(h.f64("v_c").unwrap(), 22.8);
+        h.set_input("approach_airspeed", Value::F64(0.5)).unwrap();
+        assert_eq!(
+            h.output_only().unwrap_err(),
+            "input `approach_airspeed` is 0.5 m/s, outside [1, 150] m/s (the airframes' airspeed range); check what \
+             feeds it (a UAV's `approach_airspeed`, its airframe's `approach_airspeed_mps`)"
+        );
     }
 
     #[test]

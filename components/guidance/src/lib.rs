@@ -78,12 +78,12 @@ mod tests {
         }
         // The numbers DOMAIN-DEFAULTS fixes, pinned: a typo would move every result.
         let g = parses::<GlideslopeEstimator>();
-        assert_eq!((g.gamma_deg, g.length_m, g.speed_mps), (6.0, 400.0, 20.0));
+        assert_eq!((g.gamma_deg, g.length_m), (6.0, 400.0));
         let p = parses::<PathFollower>();
         assert_eq!(p.cut, control::CutRule::Distance(25.0));
         assert_eq!(p.phi_max_deg, 30.0);
         let n = parses::<NetImpact>();
-        assert_eq!((n.net_width_m, n.net_height_m, n.wing_span_m), (6.0, 4.0, 2.4));
+        assert_eq!((n.net_width_m, n.net_height_m), (6.0, 4.0));
     }
 
     #[test]
@@ -91,10 +91,15 @@ mod tests {
         let reg = registry();
         for kind in ["glideslope", "net_impact", "path_follower"] {
             let setup = |h: &mut Harness| {
+                // The UAV's figures, which a graph takes from its airframe.
+                if kind == "glideslope" {
+                    h.set_input("approach_airspeed", Value::F64(20.0)).unwrap();
+                }
                 if kind == "net_impact" {
                     h.set_input("net_p1", Value::Vec3([0.0, -3.0, 7.0])).unwrap();
                     h.set_input("net_p2", Value::Vec3([0.0, 3.0, 11.0])).unwrap();
                     h.set_input("net_normal", Value::Vec3([-1.0, 0.0, 0.0])).unwrap();
+                    h.set_input("wing_span", Value::F64(2.4)).unwrap();
                 }
             };
             let mut h = Harness::new(&reg, kind, "()", 20.0).unwrap_or_else(|e| panic!("{kind}: {e}"));

@@ -6,7 +6,8 @@
 //!
 //! Calls, at each of the block's steps at time t:
 //! - `output` reads its inputs (feedthrough: they are the aircraft's and the
-//!   ship's state, so this makes no loop), compares them with the sample of the
+//!   ship's state and the UAV's span, so this makes no loop), refuses a span that
+//!   does not fit the net, compares them with the sample of the
 //!   previous step, and on the step of the crossing writes `impact` = true and
 //!   reports the `impact.*` results. `crashed` is true once the UAV is below the
 //!   sea (z < 0). Neither changes the state: `output` is a function of the state
@@ -36,11 +37,6 @@ pub struct NetImpactParams {
     /// The net's height H, the ship's `net.height_m`.
     #[schemars(extend("unit" = "m", "range" = "(0, 100]"))]
     pub net_height_m: f64,
-    /// The UAV's wing span b.
-    ///
-    /// Below the net's width W (checked in `build`).
-    #[schemars(extend("unit" = "m", "range" = "[0, 100]"))]
-    pub wing_span_m: f64,
 }
 
 /// One step's geometry: the UAV relative to the net, in {U} and in net axes.
@@ -75,6 +71,8 @@ struct ImpactState {
     crashed: bool,
     /// Closest approach to the net's centre so far: (distance [m], time [s]).
     closest: Option<(f64, f64)>,
+    /// The UAV's span at the last update [m], for the results at `finish`.
+    span: Option<f64>,
 }
 
 /// Kind `net_impact`: where and how the UAV meets the moving net.
@@ -103,7 +101,9 @@ struct ImpactState {
 /// exact; with the net rolling, the error is of second order in the step.
 ///
 /// **Captured** when |lateral| ≤ (W − b)/2 and |vertical| ≤ H/2: laterally the
-/// whole span must be inside the net's width (DOMAIN-DEFAULTS); vertically the
+/// whole span must be inside the net's width (DOMAIN-DEFAULTS); b is the UAV's
+/// own, input `wing_span` (a UAV subgraph's, from its airframe's parameter file),
+/// and one outside [0, W) stops the run with the port's name; vertically the
 /// UAV's centre must be within the net's height. The vertical rule takes the UAV
 /// as flat: its wing and fuselage are a few tens of centimetres deep, so a
 /// centre inside the net's height puts the wing into the mesh, and a centre
@@ -119,10 +119,10 @@ struct ImpactState {
 /// # Results (`summary.json`: `results.<path>.impact.*`)
 /// At the crossing: `error_m` (√(lateral² + vertical²)), `lateral_m`,
 /// `vertical_m`, `captured`, `closure_speed_mps`, `time_s`, `missed_plane`
-/// (false), `crashed` (false), `net_width_m`, `net_height_m`. At `finish` with no
-/// crossing: `error_m`, `captured` (false), `missed_plane` (true),
+/// (false), `crashed` (false), `net_width_m`, `net_height_m`, `wing_span_m`. At
+/// `finish` with no crossing: `error_m`, `captured` (false), `missed_plane` (true),
 /// `closest_approach_m`, `closest_approach_time_s`, `crashed`, `net_width_m`,
-/// `net_height_m`.
+/// `net_height_m`, `wing_span_m`.
 ///
 /// # Ports
 /// | port | type | unit | rate | feedthrough |
@@ -131,6 +131,7 @@ struct ImpactState {
 /// | in `net_center` | `Vec3` | `m` | the block's (the ship's truth) | → every output |
 /// | in `net_p1`, `net_p2` | `Vec3` | `m` | the block's | → every output |
 /// | in `net_normal` | `Vec3` | `1` | the block's | → every output |
+/// | in `wing_span` | `f64` | `m` | any (the UAV's) | → `impact`, `captured` |
 /// | out `impact` | `bool` | `1` | the block's | true from the crossing's step on |
 /// | out `captured` | `bool` | `1` | the block's | true from a capturing crossing on |
 /// | out `crashed` | `bool` | `1` | the block's | true once z < 0 |
@@ -148,6 +149,7 @@ struct ImpactState {
 /// h.set_input("net_p1", Value::Vec3([0.0, -3.0, 7.0]))?;
 /// h.set_input("net_p2", Value::Vec3([0.0, 3.0, 11.0]))?;
 /// h.set_input("net_normal", Value::Vec3([-1.0, 0.0, 0.0]))?;
+/// h.set_input("wing_span", Value::F64(2.4))?; // the UAV's
 /// for k in 0..10 {
 ///     // x = −0.455 + 0.1 k: through the plane x = 0 at t = 45.5 ms; 0.5 m to port, 0.2 m up.
 ///     h.set_input("position", Value::Vec3([-0.455 + 0.1 * k as f64, 0.5, 9.2]))?;
@@ -163,7 +165,6 @@ struct ImpactState {
 pub struct NetImpact {
     width: f64,
     height: f64,
-    span: f64,
     state: ImpactState,
     inputs: Inputs,
     outputs: Outputs,
@@ -175,6 +176,7 @@ struct Inputs {
     net_p1: InputPort<Vec3>,
     net_p2: InputPort<Vec3>,
     net_normal: InputPort<Vec3>,
+    wing_span: InputPort<f64>,
 }
 
 struct Outputs {
@@ -197,21 +199,16 @@ impl Kind for NetImpact {
     }
 
     fn build(p: NetImpactParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
-        // The schema checked every number against its range; the span must fit the net.
-        let (width, height, span) = (p.net_width_m, p.net_height_m, p.wing_span_m);
-        if span >= width {
-            return Err(format!(
-                "wing_span_m ({}) must be below net_width_m ({}): a UAV wider than the net is never captured",
-                check::short_number(span),
-                check::short_number(width)
-            ));
-        }
+        // The schema checked every number against its range; the UAV's span is
+        // checked against the width when it arrives (`span`).
+        let (width, height) = (p.net_width_m, p.net_height_m);
         let inputs = Inputs {
             position: b.input::<Vec3>("position", "m", "the UAV's true position in {U}"),
             net_center: b.input::<Vec3>("net_center", "m", "the net's true centre in {U}"),
             net_p1: b.input::<Vec3>("net_p1", "m", "the net's lower starboard corner in {U}"),
             net_p2: b.input::<Vec3>("net_p2", "m", "the net's upper port corner in {U}"),
             net_normal: b.input::<Vec3>("net_normal", "1", "the net's unit normal, aft"),
+            wing_span: b.input::<f64>("wing_span", "m", "the UAV's wing span (its airframe's)"),
         };
         let outputs = Outputs {
             impact: b.output::<bool>("impact", "1", "true from the step the UAV crosses the net's plane"),
@@ -239,15 +236,18 @@ impl Kind for NetImpact {
             b.feedthrough(input, outputs.vertical);
         }
         b.feedthrough(inputs.position, outputs.crashed);
+        // The span decides the capture; a bad one stops the run at the first output.
+        b.feedthrough(inputs.wing_span, outputs.impact);
+        b.feedthrough(inputs.wing_span, outputs.captured);
         Ok(Box::new(NetImpact {
             width,
             height,
-            span,
             state: ImpactState {
                 previous: None,
                 impact: None,
                 crashed: false,
                 closest: None,
+                span: None,
             },
             inputs,
             outputs,
@@ -289,8 +289,19 @@ pub fn captures(width: f64, height: f64, span: f64, lateral: f64, vertical: f64)
 }
 
 impl NetImpact {
-    fn captures(&self, lateral: f64, vertical: f64) -> bool {
-        captures(self.width, self.height, self.span, lateral, vertical)
+    /// The UAV's span from input `wing_span`, refused unless in [0, W): a UAV as
+    /// wide as the net is never captured.
+    fn span(&self, inputs: &shipland_framework::component::Inputs<'_>) -> Result<f64, StepError> {
+        let b = inputs.input(self.inputs.wing_span);
+        if (0.0..self.width).contains(&b) {
+            return Ok(b);
+        }
+        Err(StepError(format!(
+            "input `wing_span` is {} m, but it must be in [0, net_width_m) = [0, {}) m: a UAV as wide as the net is \
+             never captured; check what feeds it (a UAV's `wing_span`, its airframe's `span_m`) and net_width_m",
+            check::short_number(b),
+            check::short_number(self.width)
+        )))
     }
 
     /// This step's sample from the inputs.
@@ -343,10 +354,12 @@ impl NetImpact {
 
 impl Component for NetImpact {
     fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        let span = self.span(ctx)?;
+        let (w, h) = (self.width, self.height);
         let now = self.sample(ctx.time_s(), ctx)?;
         let fresh = self.new_crossing(&now);
         if let Some(c) = fresh {
-            let captured = self.captures(c.lateral_m, c.vertical_m);
+            let captured = captures(w, h, span, c.lateral_m, c.vertical_m);
             ctx.report("impact.error_m", math::hypot(c.lateral_m, c.vertical_m));
             ctx.report("impact.lateral_m", c.lateral_m);
             ctx.report("impact.vertical_m", c.vertical_m);
@@ -357,15 +370,14 @@ impl Component for NetImpact {
             ctx.report("impact.crashed", false);
             ctx.report("impact.net_width_m", self.width);
             ctx.report("impact.net_height_m", self.height);
-            ctx.report("impact.wing_span_m", self.span);
-            ctx.report("impact.wing_span_m", self.span);
+            ctx.report("impact.wing_span_m", span);
         }
         let impact = fresh.or(self.state.impact);
         let o = &self.outputs;
         ctx.set(o.impact, impact.is_some());
         ctx.set(
             o.captured,
-            impact.is_some_and(|c| self.captures(c.lateral_m, c.vertical_m)),
+            impact.is_some_and(|c| captures(w, h, span, c.lateral_m, c.vertical_m)),
         );
         let p = ctx.input(self.inputs.position);
         ctx.set(o.crashed, self.state.crashed || p[2] < 0.0);
@@ -376,11 +388,13 @@ impl Component for NetImpact {
     }
 
     fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
+        let span = self.span(ctx)?;
         let now = self.sample(ctx.time_s(), ctx)?;
         if let Some(c) = self.new_crossing(&now) {
             self.state.impact = Some(c);
         }
         let s = &mut self.state;
+        s.span = Some(span);
         s.crashed |= ctx.input(self.inputs.position)[2] < 0.0;
         let (d, t) = match s.previous {
             Some(prev) => {
@@ -413,7 +427,9 @@ impl Component for NetImpact {
         ctx.report("impact.crashed", s.crashed);
         ctx.report("impact.net_width_m", self.width);
         ctx.report("impact.net_height_m", self.height);
-        ctx.report("impact.wing_span_m", self.span);
+        if let Some(b) = s.span {
+            ctx.report("impact.wing_span_m", b);
+        }
     }
 
     shipland_framework::state_in_field!(state);
@@ -437,6 +453,7 @@ mod tests {
         h.set_input("net_p2", Value::Vec3([c[0], c[1] + 3.0, c[2] + 2.0]))
             .unwrap();
         h.set_input("net_normal", Value::Vec3([-1.0, 0.0, 0.0])).unwrap();
+        h.set_input("wing_span", Value::F64(2.4)).unwrap();
     }
 
     fn report(h: &Harness, key: &str) -> f64 {
@@ -538,11 +555,39 @@ mod tests {
     }
 
     #[test]
+    fn the_span_is_the_uav_s_and_one_as_wide_as_the_net_stops_the_run() {
+        // The same crossing, 2 m to starboard: inside (6 − 1.6)/2 = 2.2 m for a
+        // 1.6 m span, outside (6 − 2.8956)/2 = 1.55 m for the Aerosonde's.
+        for (span, captured) in [(1.6, 1.0), (2.8956, 0.0)] {
+            let mut h = bench();
+            let c = [0.0, 0.0, 9.0];
+            set_net(&mut h, c);
+            h.set_input("wing_span", Value::F64(span)).unwrap();
+            for k in 0..100 {
+                let x = -5.0 + 0.1 * k as f64;
+                h.set_input("position", Value::Vec3([x, -2.0, 9.0])).unwrap();
+                h.step().unwrap();
+            }
+            h.finish();
+            assert_eq!(report(&h, "impact.captured"), captured, "span {span}");
+            assert_eq!(report(&h, "impact.wing_span_m"), span);
+        }
+        let mut h = bench();
+        set_net(&mut h, [0.0, 0.0, 9.0]);
+        h.set_input("wing_span", Value::F64(6.0)).unwrap();
+        assert_eq!(
+            h.step().unwrap_err(),
+            "input `wing_span` is 6 m, but it must be in [0, net_width_m) = [0, 6) m: a UAV as wide as the net is \
+             never captured; check what feeds it (a UAV's `wing_span`, its airframe's `span_m`) and net_width_m"
+        );
+    }
+
+    #[test]
     fn bad_parameters_are_refused_by_name() {
         let err = |p: &str| Harness::new(&crate::registry(), "net_impact", p, 100.0).err().unwrap();
         assert_eq!(
-            err("(wing_span_m: 6.0)"),
-            "wing_span_m (6) must be below net_width_m (6): a UAV wider than the net is never captured"
+            err("(wing_span_m: 2.4)"),
+            "unknown parameter `wing_span_m`; the UAV's span is input `wing_span` now"
         );
         assert_eq!(
             err("(net_height_m: 0.0)"),

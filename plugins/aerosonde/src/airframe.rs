@@ -126,6 +126,8 @@ struct AirframeState {
 /// | out `surfaces` | `Vec3` | `rad` | the block's | no (δe, δa, δr where the servos are) |
 /// | out `throttle` | `f64` | `1` | the block's | no (δt where the engine is) |
 /// | out `stalled` | `bool` | `1` | the block's | no (α > `alpha_max_deg`) |
+/// | out `approach_airspeed` | `f64` | `m/s` | the block's | no (`approach_airspeed_mps`, constant) |
+/// | out `wing_span` | `f64` | `m` | the block's | no (`span_m`, constant) |
 ///
 /// # Example
 /// Left alone, the airframe holds its trim: level flight at 25 m/s.
@@ -180,6 +182,8 @@ struct Outputs {
     surfaces: OutputPort<Vec3>,
     throttle: OutputPort<f64>,
     stalled: OutputPort<bool>,
+    approach_airspeed: OutputPort<f64>,
+    wing_span: OutputPort<f64>,
 }
 
 impl Kind for AerosondeAirframe {
@@ -194,8 +198,10 @@ impl Kind for AerosondeAirframe {
 
     fn build(p: AerosondeAirframeParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
         // The schema checked every number against its range; what relates several of
-        // them is checked here: the inertia tensor, and that the start trims.
+        // them is checked here: the inertia tensor, the approach airspeed against the
+        // stall, and that the start trims.
         let inertia = Inertia::new(&p)?;
+        trim::check_approach(&p)?;
         let gamma = p.gamma_deg.to_radians();
         let t = trim::straight(&p, p.airspeed_mps, p.position_m[2], gamma)
             .map_err(|e| format!("airspeed_mps {}, gamma_deg {}: {e}", p.airspeed_mps, p.gamma_deg))?;
@@ -259,6 +265,12 @@ impl Kind for AerosondeAirframe {
             surfaces: b.output::<Vec3>("surfaces", "rad", "elevator, aileron, rudder where the servos are"),
             throttle: b.output::<f64>("throttle", "1", "throttle where the engine is"),
             stalled: b.output::<bool>("stalled", "1", "angle of attack beyond alpha_max_deg"),
+            approach_airspeed: b.output::<f64>(
+                "approach_airspeed",
+                "m/s",
+                "the vehicle's approach airspeed (approach_airspeed_mps)",
+            ),
+            wing_span: b.output::<f64>("wing_span", "m", "the vehicle's wing span (span_m)"),
         };
         let dt = b.dt_s();
         let s = &p.servos;
@@ -354,6 +366,8 @@ impl Component for AerosondeAirframe {
         ctx.set(o.surfaces, [s.servo[E], s.servo[A], s.servo[R]]);
         ctx.set(o.throttle, s.servo[T]);
         ctx.set(o.stalled, seen.air.alpha > self.alpha_max);
+        ctx.set(o.approach_airspeed, self.p.approach_airspeed_mps);
+        ctx.set(o.wing_span, self.p.span_m);
         Ok(())
     }
 

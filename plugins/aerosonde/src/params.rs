@@ -197,7 +197,7 @@ pub struct AerosondeAirframeParams {
     /// Wing area S.
     #[schemars(extend("unit" = "m²", "range" = "[0.001, 100]"))]
     pub wing_area_m2: f64,
-    /// Wing span b.
+    /// Wing span b, also published as `wing_span` (the net's capture region).
     #[schemars(extend("unit" = "m", "range" = "[0.01, 100]"))]
     pub span_m: f64,
     /// Mean aerodynamic chord c.
@@ -215,6 +215,12 @@ pub struct AerosondeAirframeParams {
     pub alpha_max_deg: f64,
     /// What happens beyond `alpha_max_deg`.
     pub stall_response: StallResponse,
+    /// Approach airspeed, published as `approach_airspeed`: the speed the ground
+    /// station asks along the glideslope.
+    ///
+    /// Above the level stall speed at sea level at `alpha_max_deg` (checked in `build`).
+    #[schemars(extend("unit" = "m/s", "range" = "[1, 150]"))]
+    pub approach_airspeed_mps: f64,
     /// Position at t = 0 in {U}.
     #[schemars(extend("unit" = "m", "range" = "[-1e7, 1e7]"))]
     pub position_m: Vec3,

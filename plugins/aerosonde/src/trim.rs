@@ -168,6 +168,25 @@ pub(crate) fn stall_speed(p: &AerosondeAirframeParams, h_m: f64) -> Option<f64> 
     ))
 }
 
+/// Refuses an approach airspeed at or below the level stall speed at sea level (the
+/// lowest stall speed the approach meets: the air is densest there).
+pub(crate) fn check_approach(p: &AerosondeAirframeParams) -> Result<(), String> {
+    let v = p.approach_airspeed_mps;
+    match stall_speed(p, 0.0) {
+        Some(v_s) if v > v_s => Ok(()),
+        Some(v_s) => Err(format!(
+            "approach_airspeed_mps ({v}) must be above the level stall speed at sea level, {v_s:.2} m/s (at \
+             alpha_max_deg {}°, from the mass, the wing and its lift)",
+            p.alpha_max_deg
+        )),
+        None => Err(format!(
+            "approach_airspeed_mps ({v}): the wing gives no lift at alpha_max_deg {}°, so there is no stall speed to \
+             approach above",
+            p.alpha_max_deg
+        )),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -205,6 +224,28 @@ mod tests {
         assert!(
             e.contains("it needs α beyond alpha_max_deg (15°); the stall speed at 100 m is 17.52 m/s"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn the_shipped_approach_airspeed_is_1_3_times_the_stall_speed_at_100_m() {
+        // models/vehicles/aerosonde.ron writes 22.8 m/s, 1.3 V_s to its 0.1 m/s.
+        let p = shipped_airframe();
+        let want = 1.3 * stall_speed(&p, 100.0).unwrap();
+        assert!(
+            (p.approach_airspeed_mps - want).abs() <= 0.05,
+            "{} vs {want}",
+            p.approach_airspeed_mps
+        );
+        assert!(check_approach(&p).is_ok());
+        let slow = AerosondeAirframeParams {
+            approach_airspeed_mps: 17.0,
+            ..p
+        };
+        assert_eq!(
+            check_approach(&slow).unwrap_err(),
+            "approach_airspeed_mps (17) must be above the level stall speed at sea level, 17.44 m/s (at alpha_max_deg \
+             15°, from the mass, the wing and its lift)"
         );
     }
 

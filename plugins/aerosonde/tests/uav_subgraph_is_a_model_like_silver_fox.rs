@@ -64,6 +64,8 @@ fn the_aerosonde_subgraph_exposes_the_silver_fox_s_inputs_and_outputs() {
         "gps_valid",
         "gps_measured_at",
         "baro_altitude",
+        "approach_airspeed",
+        "wing_span",
     ];
     want_in.sort();
     want_out.sort();
