@@ -789,7 +789,10 @@ mod tests {
         let err = Harness::new(&reg, "point_mass_aircraft", "(wing_span_m: 2.4)", 100.0)
             .err()
             .unwrap();
-        assert_eq!(err, "unknown parameter `wing_span_m`; did you mean `span_m`?");
+        assert_eq!(
+            err,
+            "unknown parameter `wing_span_m`; did you mean `span_m` or `wing_area_m2`?"
+        );
     }
 
     #[test]

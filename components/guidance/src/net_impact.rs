@@ -585,10 +585,8 @@ mod tests {
     #[test]
     fn bad_parameters_are_refused_by_name() {
         let err = |p: &str| Harness::new(&crate::registry(), "net_impact", p, 100.0).err().unwrap();
-        assert_eq!(
-            err("(wing_span_m: 2.4)"),
-            "unknown parameter `wing_span_m`; the UAV's span is input `wing_span` now"
-        );
+        // The span is the UAV's now (input `wing_span`), no longer a parameter.
+        assert_eq!(err("(wing_span_m: 2.4)"), "unknown parameter `wing_span_m`");
         assert_eq!(
             err("(net_height_m: 0.0)"),
             "net_height_m must be within (0, 100] m (got 0); the net's height H, the ship's `net.height_m`"
