@@ -158,7 +158,7 @@ fn run_fmu(
     use shipland_framework::graph::build::{LoadOptions, load};
     use shipland_framework::value::ValueType;
     let bad = |m: String| Error::invalid(None, m);
-    if !(step > 0.0 && step.is_finite()) || !(stop > 0.0 && stop.is_finite()) {
+    if !(step > 0.0 && step.is_finite() && stop > 0.0 && stop.is_finite()) {
         return Err(bad(format!("--step {step} and --stop {stop} must be positive")));
     }
     let kind = shipland_fmi::load(fmu).map_err(|m| bad(format!("fmu {}: {m}", fmu.display())))?;
@@ -184,7 +184,9 @@ fn run_fmu(
             ))
         })?;
         if *ty != ValueType::F64 {
-            return Err(bad(format!("--input {i}: `{name}` is {ty}; --input sets real inputs only")));
+            return Err(bad(format!(
+                "--input {i}: `{name}` is {ty}; --input sets real inputs only"
+            )));
         }
         let v: f64 = value
             .trim()
@@ -195,7 +197,9 @@ fn run_fmu(
         ));
         connections.push(format!("\"in_{name}.y -> fmu.{name}\""));
     }
-    let name = fmu.file_stem().map_or("fmu".into(), |n| n.to_string_lossy().into_owned());
+    let name = fmu
+        .file_stem()
+        .map_or("fmu".into(), |n| n.to_string_lossy().into_owned());
     let text = format!(
         "Graph(name: {name:?}, base_rate_hz: {rate:?}, stop: (time_s: {stop:?}),\n components: [{}],\n connections: [{}],\n record: [{}])\n",
         components.join(", "),

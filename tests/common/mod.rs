@@ -106,7 +106,7 @@ pub fn plugin_dir() -> PathBuf {
                 "-p",
                 "shipland-silver-fox",
                 "-p",
-                "shipland-aerosonde",
+                "shipland-aerosonde-plugin",
                 "-p",
                 "shipland-fmu-runtime",
             ])

@@ -421,7 +421,10 @@ impl FmuKind {
     /// The inputs: (port name, type, unit).
     pub fn input_ports(&self) -> Vec<(String, ValueType, String)> {
         match &self.inputs {
-            Ok(ps) => ps.iter().map(|p| (p.name.clone(), p.ty.clone(), p.unit.clone())).collect(),
+            Ok(ps) => ps
+                .iter()
+                .map(|p| (p.name.clone(), p.ty.clone(), p.unit.clone()))
+                .collect(),
             Err(_) => Vec::new(),
         }
     }

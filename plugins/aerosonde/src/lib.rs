@@ -15,12 +15,13 @@
 //! velocity, position, surfaces, throttle} → autopilot. The airframe's outputs are its
 //! state, so the loop is not algebraic.
 //!
-//! Use: built as a plugin library (`libshipland_aerosonde.so`, by `cargo build
-//! --release`), it is what `models/uav/aerosonde_uav.ron` names (`plugins:
-//! ["shipland_aerosonde"]`). Linked into a program instead, [`link`] makes graphs
-//! that name it find its kinds, and [`register`] adds them to a registry.
+//! Use: `plugins/aerosonde/plugin` exports the two kinds as the plugin library
+//! `libshipland_aerosonde_plugin.so` (built by `cargo build --release`), which
+//! `models/uav/aerosonde_uav.ron` names. Linked into a program instead, [`link`]
+//! makes graphs that name that plugin find its kinds, and [`register`] adds them to
+//! a registry.
 
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 pub mod airframe;
 pub mod autopilot;
 mod forces;
@@ -47,15 +48,9 @@ pub fn register(registry: &mut Registry) {
         .register::<autopilot::AerosondeAutopilot>();
 }
 
-/// Links this crate into a registry as the plugin `shipland_aerosonde`, so that graphs
-/// naming it (`plugins: ["shipland_aerosonde"]`) find its kinds without a library:
+/// Links this crate into a registry as the plugin `shipland_aerosonde_plugin`, so that graphs
+/// naming it (`plugins: ["shipland_aerosonde_plugin"]`) find its kinds without a library:
 /// for tests, and programs built with the crate.
 pub fn link(registry: &mut Registry) {
-    registry.link_plugin("shipland_aerosonde", register);
-}
-
-// The plugin's entry point (the only unsafe code: the exported symbol).
-#[allow(unsafe_code)]
-mod plugin {
-    shipland_plugin::export_plugin!(crate::airframe::AerosondeAirframe, crate::autopilot::AerosondeAutopilot);
+    registry.link_plugin("shipland_aerosonde_plugin", register);
 }
