@@ -212,8 +212,8 @@ pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const c_uint, nvr: usi
     // SAFETY: see `with` and `slice`.
     unsafe {
         with(c, "fmi2GetReal", |comp| {
-            let x = comp.inst.get_numbers(slice(vr, nvr), Ty::Float64)?;
-            slice_mut(value, nvr).copy_from_slice(x.get(..nvr).ok_or("a vector without its elements")?);
+            comp.inst
+                .get_numbers(slice(vr, nvr), Ty::Float64, slice_mut(value, nvr))?;
             Ok(Status::Ok)
         })
     }
@@ -239,7 +239,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: *mut c_void, vr: *const c_uint, nvr: 
     // SAFETY: see `with` and `slice`.
     unsafe {
         with(c, "fmi2GetBoolean", |comp| {
-            let x = comp.inst.get_numbers(slice(vr, nvr), Ty::Bool)?;
+            let mut x = vec![0.0; nvr];
+            comp.inst.get_numbers(slice(vr, nvr), Ty::Bool, &mut x)?;
             for (o, v) in slice_mut(value, nvr).iter_mut().zip(x) {
                 *o = c_int::from(v != 0.0);
             }

@@ -222,11 +222,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(c: Inst, vr: *const Vr, nvr: usize, valu
     // SAFETY: see `with` and `slice`.
     unsafe {
         with(c, "fmi3GetFloat64", |comp| {
-            let x = comp.inst.get_numbers(slice(vr, nvr), Ty::Float64)?;
-            if x.len() != n {
-                return Err(format!("{n} values asked for, the variables have {}", x.len()));
-            }
-            slice_mut(values, n).copy_from_slice(&x);
+            comp.inst
+                .get_numbers(slice(vr, nvr), Ty::Float64, slice_mut(values, n))?;
             Ok(Status::Ok)
         })
     }
@@ -277,10 +274,8 @@ pub unsafe extern "C" fn fmi3GetBoolean(c: Inst, vr: *const Vr, nvr: usize, valu
     // SAFETY: see `with` and `slice`.
     unsafe {
         with(c, "fmi3GetBoolean", |comp| {
-            let x = comp.inst.get_numbers(slice(vr, nvr), Ty::Bool)?;
-            if x.len() != n {
-                return Err(format!("{n} values asked for, the variables have {}", x.len()));
-            }
+            let mut x = vec![0.0; n];
+            comp.inst.get_numbers(slice(vr, nvr), Ty::Bool, &mut x)?;
             for (o, v) in slice_mut(values, n).iter_mut().zip(x) {
                 *o = v != 0.0;
             }

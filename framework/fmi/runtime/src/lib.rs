@@ -23,7 +23,6 @@ use shipland_fmi::export::manifest::{Manifest, Param, Target, Ty};
 use shipland_framework::exec::{NoObserver, Simulation};
 use shipland_framework::graph::build::{LoadOptions, StopChoice, load};
 use shipland_framework::value::Value;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -78,7 +77,9 @@ pub struct Instance {
     input_ix: Vec<usize>,
     output_sig: Vec<usize>,
     pub mode: Mode,
-    vars: BTreeMap<u32, usize>,
+    /// Index in the manifest's `vars` of each value reference.
+    vars: Vec<Option<usize>>,
+    scratch: [f64; 1],
     /// Time of the last successful step's end, seconds.
     pub last_successful_time: f64,
 }
@@ -124,15 +125,21 @@ fn zero_of(ty: Ty, len: usize) -> Value {
     }
 }
 
-/// The numbers of a value, flat.
-fn numbers(v: &Value) -> Vec<f64> {
+/// The numbers of a value, flat (`scratch` holds those of an integer or a boolean).
+fn flat<'a>(v: &'a Value, scratch: &'a mut [f64; 1]) -> &'a [f64] {
     match v {
-        Value::F64(x) => vec![*x],
-        Value::Vec3(a) => a.to_vec(),
-        Value::Array(a) => a.clone(),
-        Value::I64(x) => vec![*x as f64],
-        Value::Bool(b) => vec![f64::from(u8::from(*b))],
-        _ => vec![],
+        Value::F64(x) => std::slice::from_ref(x),
+        Value::Vec3(a) => a,
+        Value::Array(a) => a,
+        Value::I64(x) => {
+            scratch[0] = *x as f64;
+            &scratch[..]
+        }
+        Value::Bool(b) => {
+            scratch[0] = f64::from(u8::from(*b));
+            &scratch[..]
+        }
+        _ => &[],
     }
 }
 
@@ -151,7 +158,11 @@ impl Instance {
         let params: Vec<PValue> = manifest.params.iter().map(parse_start).collect();
         let inputs = manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
         let outputs = manifest.outputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
-        let vars = manifest.vars.iter().enumerate().map(|(i, v)| (v.vr, i)).collect();
+        let top = manifest.vars.iter().map(|v| v.vr as usize + 1).max().unwrap_or(0);
+        let mut vars = vec![None; top];
+        for (i, v) in manifest.vars.iter().enumerate() {
+            vars[v.vr as usize] = Some(i);
+        }
         Ok(Instance {
             name: name.to_string(),
             changed: vec![false; params.len()],
@@ -167,6 +178,7 @@ impl Instance {
             output_sig: Vec::new(),
             mode: Mode::Instantiated,
             vars,
+            scratch: [0.0],
             manifest,
             last_successful_time: 0.0,
         })
@@ -360,8 +372,10 @@ impl Instance {
 
     fn var(&self, vr: u32) -> Result<shipland_fmi::export::manifest::Var, String> {
         self.vars
-            .get(&vr)
-            .map(|&i| self.manifest.vars[i])
+            .get(vr as usize)
+            .copied()
+            .flatten()
+            .map(|i| self.manifest.vars[i])
             .ok_or_else(|| format!("no variable has value reference {vr}"))
     }
 
@@ -384,16 +398,17 @@ impl Instance {
     }
 
     /// Gets the values of `vrs` of type `ty` as numbers (booleans 0/1), FMI 3.0 arrays
-    /// flattened, in order.
-    pub fn get_numbers(&mut self, vrs: &[u32], ty: Ty) -> Result<Vec<f64>, String> {
-        if vrs
-            .iter()
-            .any(|&vr| matches!(self.var(vr).map(|v| v.target), Ok(Target::Output(_))))
-            && (self.mode == Mode::Instantiated || self.mode == Mode::Initialization)
+    /// flattened, in order, into `out`, which must hold exactly that many.
+    pub fn get_numbers(&mut self, vrs: &[u32], ty: Ty, out: &mut [f64]) -> Result<(), String> {
+        if (self.mode == Mode::Instantiated || self.mode == Mode::Initialization)
+            && vrs
+                .iter()
+                .any(|&vr| matches!(self.var(vr).map(|v| v.target), Ok(Target::Output(_))))
         {
             self.ensure_built()?;
         }
-        let mut out = Vec::new();
+        let mut at = 0usize;
+        let time = self.time();
         for &vr in vrs {
             let v = self.var(vr)?;
             if self.ty_of(v.target) != ty {
@@ -402,23 +417,42 @@ impl Instance {
                     self.var_name(&v)
                 ));
             }
-            let all = match v.target {
-                Target::Time => vec![self.time()],
-                Target::Input(i) => numbers(&self.inputs[i]),
-                Target::Output(i) => numbers(&self.outputs[i]),
+            let one;
+            let all: &[f64] = match v.target {
+                Target::Time => {
+                    one = [time];
+                    &one
+                }
+                Target::Input(i) => flat(&self.inputs[i], &mut self.scratch),
+                Target::Output(i) => flat(&self.outputs[i], &mut self.scratch),
                 Target::Param(i) => match &self.params[i] {
-                    PValue::Reals(x) => x.clone(),
-                    PValue::Int(x) => vec![*x as f64],
-                    PValue::Bool(b) => vec![f64::from(u8::from(*b))],
-                    PValue::Text(_) => vec![],
+                    PValue::Reals(x) => x,
+                    PValue::Int(x) => {
+                        one = [*x as f64];
+                        &one
+                    }
+                    PValue::Bool(b) => {
+                        one = [f64::from(u8::from(*b))];
+                        &one
+                    }
+                    PValue::Text(_) => &[],
                 },
             };
-            match v.element {
-                Some(k) => out.push(all.get(k).copied().unwrap_or(f64::NAN)),
-                None => out.extend(all),
-            }
+            let part = match v.element {
+                Some(k) => all.get(k..k + 1).ok_or("an element past the end of its vector")?,
+                None => all,
+            };
+            let room = out.len();
+            let dst = out
+                .get_mut(at..at + part.len())
+                .ok_or_else(|| format!("{room} values asked for, the variables have more"))?;
+            dst.copy_from_slice(part);
+            at += part.len();
         }
-        Ok(out)
+        if at != out.len() {
+            return Err(format!("{} values asked for, the variables have {at}", out.len()));
+        }
+        Ok(())
     }
 
     /// Gets integers exactly (`i64`).
@@ -480,10 +514,7 @@ impl Instance {
                 _ => 1,
             };
             let n = if v.element.is_some() { 1 } else { len };
-            let xs = values
-                .get(at..at + n)
-                .ok_or("fewer values than the variables need")?
-                .to_vec();
+            let xs = values.get(at..at + n).ok_or("fewer values than the variables need")?;
             let int = ints.and_then(|i| i.get(at).copied());
             at += n;
             if let Some(bad) = xs.iter().find(|x| !x.is_finite()) {
@@ -504,15 +535,19 @@ impl Instance {
                             a[k] = xs[0];
                             Value::Array(a)
                         }
-                        (Value::Array(_), None) => Value::Array(xs),
+                        (Value::Array(_), None) => Value::Array(xs.to_vec()),
                         (Value::I64(_), _) => Value::I64(int.unwrap_or(xs[0] as i64)),
                         (Value::Bool(_), _) => Value::Bool(xs[0] != 0.0),
                         (other, _) => other.clone(),
                     };
-                    if let Some(sim) = &mut self.sim {
-                        sim.set_input(self.input_ix[i], &new).map_err(|e| e.to_string())?;
+                    // An unchanged value is not set again: the next step's output pass
+                    // is then the one already made (inputs count as fresh when they change).
+                    if new != self.inputs[i] || self.sim.is_none() {
+                        if let Some(sim) = &mut self.sim {
+                            sim.set_input(self.input_ix[i], &new).map_err(|e| e.to_string())?;
+                        }
+                        self.inputs[i] = new;
                     }
-                    self.inputs[i] = new;
                 }
                 Target::Param(i) => {
                     let new = match (&self.params[i], v.element) {
@@ -521,7 +556,7 @@ impl Instance {
                             a[k] = xs[0];
                             PValue::Reals(a)
                         }
-                        (PValue::Reals(_), None) => PValue::Reals(xs),
+                        (PValue::Reals(_), None) => PValue::Reals(xs.to_vec()),
                         (PValue::Int(_), _) => PValue::Int(int.unwrap_or(xs[0] as i64)),
                         (PValue::Bool(_), _) => PValue::Bool(xs[0] != 0.0),
                         (other, _) => other.clone(),

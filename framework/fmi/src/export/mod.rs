@@ -410,7 +410,13 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
         }
     } else {
         for o in &model.outputs {
-            outputs.push(signal_port(&o.name, &o.name, o.signal)?);
+            // A component's output named as one of its inputs (`n_z` in and out): `n_z_out`.
+            let name = if inputs.iter().any(|(p, _)| p.name == o.name) {
+                format!("{}_out", o.name)
+            } else {
+                o.name.clone()
+            };
+            outputs.push(signal_port(&name, &o.name, o.signal)?);
         }
     }
     if inputs.is_empty() && outputs.is_empty() {
