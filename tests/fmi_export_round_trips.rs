@@ -4,7 +4,8 @@
 //! The central check: the UAV subgraph exported (FMI 2.0 and 3.0) and imported back
 //! into the autoland in place of the native subgraph gives the native run's record
 //! bit for bit, in calm air and in sea state 3 (turbulence and sensor noise drawn
-//! inside the FMU from the same streams). FMPy checks are skipped (with a note) when
+//! inside the FMU from the same streams), and for the Aerosonde, whose plugin
+//! library the FMU carries. FMPy checks are skipped (with a note) when
 //! `SHIPLAND_PYTHON` is not set; the README's test command sets it.
 
 mod common;
@@ -72,6 +73,8 @@ fn the_uav_exported_and_imported_back_flies_the_autoland_bit_for_bit() {
     for (g, (graph, fmis)) in [
         ("models/autoland_calm.ron", &["2", "3"][..]),
         ("models/autoland_sea_state_3.ron", &["3"][..]),
+        // The Aerosonde: its plugin library travels inside the FMU.
+        ("models/autoland_calm_aerosonde.ron", &["3"][..]),
     ]
     .into_iter()
     .enumerate()
