@@ -123,10 +123,11 @@ fn the_aerosonde_brings_its_own_approach_airspeed_and_span() {
 
 /// The calm Aerosonde autoland is captured: inside the capture region the net and the
 /// UAV's span define, |lateral| ≤ (W − b)/2 and |vertical| ≤ H/2.
+///
+/// After the 25 m engine cut its propeller is stopped and drags with its blades
+/// (≈ 6 N at 22.8 m/s); it crosses 0.42 m below the centre (README, "The Aerosonde in
+/// the autoland").
 #[test]
-#[ignore = "not captured yet: after the 25 m engine cut the book's propeller brakes the \
-            Aerosonde (≈ 64 N at 22.8 m/s) and it sinks 4.65 m below the net's centre; see \
-            the README's \"The Aerosonde in the autoland\""]
 fn the_calm_aerosonde_autoland_is_captured() {
     let (results, _) = run("models/autoland_calm_aerosonde.ron", "either_uav_aerosonde_calm");
     let (w, h, b) = (

@@ -56,7 +56,8 @@ struct AirframeState {
 /// a unit quaternion (the crate's `rigid_body.rs`); gravity, and the forces and moments
 /// of chapter 4 with the coefficients of appendix E: the blended lift past stall
 /// (eq. 4.9), the quadratic drag (eq. 4.11), the lateral forces and moments linear in
-/// β, the rates and the surfaces, the simple propeller (`forces.rs`); ISA
+/// β, the rates and the surfaces, the simple propeller while the engine runs and
+/// the drag of its stopped blades after the cut (`forces.rs`); ISA
 /// density at the height.
 ///
 /// **Wind.** Momentum is inertial: the state holds the velocity relative to the
@@ -75,8 +76,13 @@ struct AirframeState {
 ///
 /// **Cut.** When `cut` is true at an update the engine stops for good (as the
 /// `engine` kind: it does not restart if `cut` falls again): from that update on its
-/// throttle falls to 0 through the engine lag, whatever is commanded. With the
-/// book's propeller a stopped engine brakes: F_p = −½ ρ S_prop Va².
+/// throttle falls to 0 through the engine lag, whatever is commanded (the
+/// `throttle` port shows it; it no longer acts), and the propeller is stopped from that update on: its
+/// force is no longer the book's powered model (which at δt = 0 would brake like a
+/// solid disc, −½ ρ S_prop Va²) but the drag of its blades, ½ ρ Va² C_D,blade
+/// A_blades along −(air-relative velocity) (`propeller.blade_area_m2`,
+/// `propeller.cd_blade_stopped`; `forces.rs`). The spin-down, a fraction of a
+/// second, is neglected.
 ///
 /// **Stall.** The book's blended lift keeps rising to α ≈ 24° (C_L ≈ 1.63); a real
 /// wing of this kind stalls near 15°. Beyond `alpha_max_deg` (15°) the model is out
@@ -402,6 +408,7 @@ impl Component for AerosondeAirframe {
                 delta_a: s.servo[A],
                 delta_r: s.servo[R],
                 delta_t: s.servo[T],
+                engine_stopped: s.engine_stopped,
             },
             wind_ned: rigid_body::u_to_ned(wind),
         };

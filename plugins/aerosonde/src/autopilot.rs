@@ -263,9 +263,9 @@ struct Laws {
 /// to the band, T the lag of the flight path behind the pitch (γ/θ ≈ 1/(T s + 1)).
 /// θ_c is clamped to [θ_min, θ_max] and, the **α protection**, to θ + α_prot − α −
 /// T_lead max(θ̇, 0): it never asks for more angle of attack than α_prot (12°, 3°
-/// below the airframe's 15° limit), anticipating a rising nose. In the harshest case
-/// measured, the engine cut at 24 m/s (the idle propeller brakes at ≈ 6 m/s²), α
-/// passes α_prot by 1°. The pitch loop is the book's PD with an integrator added,
+/// below the airframe's 15° limit), anticipating a rising nose. After an engine cut
+/// at 24 m/s with the height held, α passes α_prot by 0.24° as the speed falls (by ≈ 1°
+/// when the stopped propeller was the book's solid disc, braking at ≈ 6 m/s²). The pitch loop is the book's PD with an integrator added,
 /// δe = I_θ + k_pθ (θ_c − θ) − k_dθ θ̇, İ_θ = k_iθ (θ_c − θ): θ reaches θ_c (the book's
 /// PD alone reaches K_θDC θ_c) and the α protection holds α_prot.
 ///

@@ -12,10 +12,16 @@
 //!   F_lift sin α, f_z = −F_drag sin α − F_lift cos α.
 //! - **Side force, rolling, pitching and yawing moments**: linear in β, the
 //!   dimensionless rates and the surfaces.
-//! - **Propeller** (the book's simple model): F_p = ½ ρ S_prop C_prop ((k_motor
-//!   δt)² − Va²) along x, its torque neglected. Below δt = Va / k_motor it is
-//!   negative: the disc brakes the air like a windmilling propeller (overstated,
-//!   as the book's model does).
+//! - **Propeller, engine running** (the book's simple model, any δt ≥ 0, idle
+//!   included): F_p = ½ ρ S_prop C_prop ((k_motor δt)² − Va²) along x, its torque
+//!   neglected. Below δt = Va / k_motor it is negative: a powered propeller turning
+//!   slower than the airspeed asks brakes (as the book's model does).
+//! - **Propeller, engine cut** (stopped): the book's fit is for the powered
+//!   propeller; at δt = 0 it would make the stopped propeller a solid disc
+//!   (½ ρ S_prop Va², ≈ 64 N at 22.8 m/s). A stopped propeller's force is the drag
+//!   of its blades instead: D = ½ ρ Va² C_D,blade A_blades along −(air-relative
+//!   velocity), through the centre of gravity as the powered thrust (the moment
+//!   of the hub's offset is neglected).
 //! - **Atmosphere**: ISA troposphere density at the height (see [`isa_density`]).
 //!
 //! Every transcendental function goes through `shipland_framework::math`.
@@ -72,13 +78,16 @@ pub(crate) fn air_data(v_r: &Vector3<f64>) -> AirData {
     }
 }
 
-/// The deflections acting at one instant: elevator, aileron, rudder (rad) and throttle.
+/// The deflections acting at one instant: elevator, aileron, rudder (rad) and
+/// throttle, and whether the engine has been cut (then the throttle acts no more and
+/// the propeller is stopped).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Controls {
     pub delta_e: f64,
     pub delta_a: f64,
     pub delta_r: f64,
     pub delta_t: f64,
+    pub engine_stopped: bool,
 }
 
 /// Force and moment on the body, body frame.
@@ -114,11 +123,32 @@ pub(crate) fn drag_coefficient(p: &AerosondeAirframeParams, alpha: f64) -> f64 {
     a.cd_p + cl_linear * cl_linear / (math::PI * a.oswald_e * aspect_ratio)
 }
 
-/// Propeller thrust F_p = ½ ρ S_prop C_prop ((k_motor δt)² − Va²), N.
+/// Thrust of the propeller with the engine running, F_p = ½ ρ S_prop C_prop
+/// ((k_motor δt)² − Va²), N, along body x.
 pub(crate) fn thrust(p: &AerosondeAirframeParams, rho: f64, va: f64, delta_t: f64) -> f64 {
     let pr = &p.propeller;
     let slipstream = pr.k_motor_mps * delta_t;
     0.5 * rho * pr.area_m2 * pr.c_prop * (slipstream * slipstream - va * va)
+}
+
+/// Drag of the stopped propeller's blades, D = ½ ρ Va² C_D,blade A_blades, N (its
+/// size; it acts along −(air-relative velocity)).
+pub(crate) fn stopped_propeller_drag(p: &AerosondeAirframeParams, rho: f64, va: f64) -> f64 {
+    let pr = &p.propeller;
+    0.5 * rho * va * va * pr.cd_blade_stopped * pr.blade_area_m2
+}
+
+/// The propeller's force in body axes at air data `ad` and controls `u`: the book's
+/// thrust along x with the engine running, the blades' drag along −(air-relative
+/// velocity) = −Va (cos α cos β, sin β, sin α cos β) once it is cut.
+pub(crate) fn propeller_force(p: &AerosondeAirframeParams, rho: f64, ad: &AirData, u: &Controls) -> Vector3<f64> {
+    if !u.engine_stopped {
+        return Vector3::new(thrust(p, rho, ad.va, u.delta_t), 0.0, 0.0);
+    }
+    let d = stopped_propeller_drag(p, rho, ad.va);
+    let (sin_a, cos_a) = math::sin_cos(ad.alpha);
+    let (sin_b, cos_b) = math::sin_cos(ad.beta);
+    Vector3::new(-d * cos_a * cos_b, -d * sin_b, -d * sin_a * cos_b)
 }
 
 /// The body-axis force coefficients (C_X, C_Z) of lift and drag at `alpha`, dimensionless
@@ -175,11 +205,7 @@ pub(crate) fn loads(p: &AerosondeAirframeParams, rho: f64, ad: &AirData, omega: 
         + a.cn_delta_a * u.delta_a
         + a.cn_delta_r * u.delta_r;
     Loads {
-        force: Vector3::new(
-            q_bar_s * cx + thrust(p, rho, ad.va, u.delta_t),
-            q_bar_s * cy,
-            q_bar_s * cz,
-        ),
+        force: Vector3::new(q_bar_s * cx, q_bar_s * cy, q_bar_s * cz) + propeller_force(p, rho, ad, u),
         moment: Vector3::new(q_bar_s * b * cell, q_bar_s * c * cm, q_bar_s * b * cn),
     }
 }
@@ -246,6 +272,49 @@ mod tests {
     }
 
     #[test]
+    fn the_running_propeller_is_the_book_s_and_the_stopped_one_drags_with_its_blades() {
+        let p = shipped_airframe();
+        let rho = 1.225;
+        // An air-relative velocity with α and β: the stopped blades' drag must point
+        // straight against it.
+        let v_r = Vector3::new(22.0, 1.5, 2.5);
+        let ad = air_data(&v_r);
+        // ½ ρ Va² C_D,blade A_blades: 1.2 and 0.0164 m² (models/vehicles/aerosonde.ron).
+        let blades = 0.5 * rho * ad.va * ad.va * 1.2 * 0.0164;
+        for delta_t in [0.0, 0.05, 0.3, 1.0] {
+            let running = Controls {
+                delta_e: 0.0,
+                delta_a: 0.0,
+                delta_r: 0.0,
+                delta_t,
+                engine_stopped: false,
+            };
+            // Engine running, idle included: the book's formula along body x, unchanged.
+            let book = 0.5 * rho * 0.2027 * 1.0 * ((80.0 * delta_t) * (80.0 * delta_t) - ad.va * ad.va);
+            let f = propeller_force(&p, rho, &ad, &running);
+            assert!(
+                (f.x - book).abs() < 1e-9 && f.y == 0.0 && f.z == 0.0,
+                "δt {delta_t}: {f:?}"
+            );
+            // Engine cut: the blades' drag along −v_r, whatever the throttle still says.
+            let stopped = Controls {
+                engine_stopped: true,
+                ..running
+            };
+            let f = propeller_force(&p, rho, &ad, &stopped);
+            assert!((f + v_r * (blades / ad.va)).norm() < 1e-12, "δt {delta_t}: {f:?}");
+        }
+        // At 22.8 m/s: 6.27 N for the blades, where the book's formula at δt = 0 (the
+        // solid disc, ½ ρ S_prop Va²) would brake with 64.5 N.
+        let at = |va: f64| (stopped_propeller_drag(&p, rho, va), -thrust(&p, rho, va, 0.0));
+        let (blades, disc) = at(22.8);
+        assert!(
+            (blades - 6.266).abs() < 1e-3 && (disc - 64.54).abs() < 1e-2,
+            "{blades} {disc}"
+        );
+    }
+
+    #[test]
     fn air_data_gives_the_angles_of_the_relative_wind() {
         let ad = air_data(&Vector3::new(24.0, 3.0, 2.0));
         assert!((ad.va - math::sqrt(24.0 * 24.0 + 9.0 + 4.0)).abs() < 1e-12);
@@ -270,6 +339,7 @@ mod tests {
             delta_a: 0.0,
             delta_r: 0.0,
             delta_t: 0.3,
+            engine_stopped: false,
         };
         let m0 = at(zero);
         let d = 0.1;

@@ -130,8 +130,11 @@ pub struct AeroCoefficients {
     pub cn_delta_r: f64,
 }
 
-/// The book's simple propeller: F = ½ ρ S_prop C_prop ((k_motor δt)² − Va²), along
-/// the body x axis through the centre of gravity; its torque is neglected.
+/// The propeller. With the engine running (any δt ≥ 0, idle included) the book's
+/// simple model: F = ½ ρ S_prop C_prop ((k_motor δt)² − Va²), along the body x axis
+/// through the centre of gravity, its torque neglected. After the engine cut the
+/// propeller is stopped: the drag of its blades, D = ½ ρ Va² C_D,blade A_blades,
+/// along −(air-relative velocity).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Propeller {
@@ -144,6 +147,18 @@ pub struct Propeller {
     /// Motor constant k_motor: the slipstream speed at full throttle.
     #[schemars(extend("unit" = "m/s", "range" = "(0, 300]"))]
     pub k_motor_mps: f64,
+    /// Planform area of all the blades together, A_blades (blade count × ∫ chord dr,
+    /// hub to tip): the reference area of the stopped propeller's drag.
+    ///
+    /// Used only after the engine cut; the powered model above does not see it.
+    #[schemars(extend("unit" = "m²", "range" = "(0, 10]"))]
+    pub blade_area_m2: f64,
+    /// Drag coefficient C_D,blade of a stopped blade on `blade_area_m2`: a plate
+    /// (nearly) normal to the flow, ≈ 1.2 (Hoerner, *Fluid-Dynamic Drag*, 1965).
+    ///
+    /// Used only after the engine cut.
+    #[schemars(extend("range" = "[0, 3]"))]
+    pub cd_blade_stopped: f64,
 }
 
 /// The servos of the surfaces and the engine's response to the throttle.

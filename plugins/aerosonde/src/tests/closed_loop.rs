@@ -4,6 +4,7 @@
 //! the autopilot's outputs under any feedback.
 
 use super::*;
+use crate::forces;
 use shipland_framework::harness::Harness;
 use shipland_framework::math;
 use shipland_framework::rng::RngStream;
@@ -141,14 +142,19 @@ fn commanded_into_the_stall_the_alpha_protection_holds_12_degrees() {
 
 #[test]
 fn after_an_engine_cut_the_throttle_is_0_for_good_and_the_aircraft_glides_under_control() {
-    let mut run = closed_loop("()", "()", &station("airspeed: [(0.0, 24.0)]"));
+    // From 1 000 m, so that the glide has room to settle.
+    let mut run = closed_loop(
+        "(position_m: (0.0, 0.0, 1000.0))",
+        "()",
+        &station("airspeed: [(0.0, 24.0)]"),
+    );
     run.run_to(5.0);
     let at_cut = run.f64("airframe.throttle");
     run.set("cut", Value::Bool(true));
     run.step();
     run.set("cut", Value::Bool(false)); // a cut does not come undone
     let mut alpha_peak: f64 = 0.0;
-    while run.t() < 20.0 {
+    while run.t() < 120.0 {
         run.step();
         assert_eq!(run.f64("autopilot.delta_t"), 0.0, "throttle command at {}", run.t());
         assert!(!run.bool("airframe.stalled"));
@@ -158,10 +164,33 @@ fn after_an_engine_cut_the_throttle_is_0_for_good_and_the_aircraft_glides_under_
     // The engine ran down with its lag (0.3 s) from where it was.
     let t = run.f64("airframe.throttle");
     assert!(t < at_cut * math::exp(-14.0 / 0.3) + 1e-12, "{t}");
-    // The book's idle propeller brakes (½ ρ S_prop Va²): the speed falls until the α
-    // protection holds α at 12°, and the aircraft glides down steeply.
-    assert!(alpha_peak < 13.5_f64.to_radians(), "α {}°", alpha_peak.to_degrees());
-    assert!(run.f64("airframe.gamma") < -0.2, "γ {}", run.f64("airframe.gamma"));
+    // Asked to hold its height without power, it slows until the α protection holds
+    // α at 12°, and glides: once the phugoid has died out, at the glide angle of the
+    // polar plus the stopped propeller's blades, tan(−γ) = D/L = (C_D S + C_D,blade
+    // A_blades) / (C_L S), C_L and C_D at that α and elevator: 5.45°, L/D 10.5 (the
+    // book's formula at δt = 0, a solid disc, would give ≈ 22°).
+    // α passes α_prot by 0.24° as the speed falls (by ≈ 1° when the stopped
+    // propeller was the book's solid disc).
+    assert!(alpha_peak < 12.5_f64.to_radians(), "α {}°", alpha_peak.to_degrees());
+    let p = shipped_airframe();
+    let (a, alpha, delta_e) = (&p.aero, run.f64("airframe.alpha"), run.vec3("airframe.surfaces")[0]);
+    assert!(
+        (alpha - 12.0_f64.to_radians()).abs() < 0.05_f64.to_radians(),
+        "α {}°",
+        alpha.to_degrees()
+    );
+    let cl = forces::lift_coefficient(a, alpha) + a.cl_delta_e * delta_e;
+    let cd = forces::drag_coefficient(&p, alpha)
+        + a.cd_delta_e * delta_e
+        + p.propeller.cd_blade_stopped * p.propeller.blade_area_m2 / p.wing_area_m2;
+    let want = -math::atan(cd / cl);
+    let gamma = run.f64("airframe.gamma");
+    assert!(
+        (gamma - want).abs() < 0.05_f64.to_radians(),
+        "γ {}°, the polar and the blades give {}°",
+        gamma.to_degrees(),
+        want.to_degrees()
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The airframe against physics: the trim holds, a coordinated turn turns at
 //! g tan φ / V, the stall comes where the α limit puts it, the servos and the engine
-//! keep their lags and limits, a gust acts through the air-relative velocity.
+//! keep their lags and limits, a gust acts through the air-relative velocity, the
+//! stopped propeller drags with its blades after the cut.
 
 use super::*;
 use crate::forces::G;
@@ -267,6 +268,44 @@ fn the_engine_lags_the_throttle_and_a_cut_stops_it_for_good() {
     // From the cut on the engine runs down to 0, whatever is commanded.
     let want = at_cut * math::exp(-30.0 * 0.01 / 0.3);
     assert!((h.f64("throttle").unwrap() - want).abs() < 1e-12);
+}
+
+#[test]
+fn after_the_cut_the_propeller_drags_with_its_blades_and_before_it_pulls_as_the_book_s() {
+    // From the same trim (level, 25 m/s, 100 m), one step with the engine running and
+    // one with the cut: the cut acts from the update that sees it, the throttle still
+    // at its trim. Only the propeller's force differs, so the airspeeds after 0.01 s
+    // differ by dt/m times the difference of its components along the air velocity:
+    // running, the book's thrust F_p(δt_trim, Va) along body x (× cos α); cut, the
+    // blades' drag −½ ρ Va² C_D,blade A_blades straight against the air.
+    let p = shipped_airframe();
+    let (va, h_m, dt) = (25.0, 100.0, 0.01);
+    let t = trim::straight(&p, va, h_m, 0.0).unwrap();
+    let rho = crate::forces::isa_density(h_m);
+    let airspeed_after_a_step = |cut: bool| {
+        let mut h = airframe("()");
+        h.set_input("cut", Value::Bool(cut)).unwrap();
+        run(&mut h, 1);
+        h.f64("airspeed").unwrap()
+    };
+    let (running, cut) = (airspeed_after_a_step(false), airspeed_after_a_step(true));
+    // Running at trim the airspeed holds (the trim is exact): the book's thrust is
+    // what balances the drag, the test below's reference.
+    assert!((running - va).abs() < 1e-9, "running: {running} m/s");
+    let pr = &p.propeller;
+    let slipstream = pr.k_motor_mps * t.delta_t;
+    let thrust = 0.5 * rho * pr.area_m2 * pr.c_prop * (slipstream * slipstream - va * va);
+    let blades = 0.5 * rho * va * va * pr.cd_blade_stopped * pr.blade_area_m2;
+    let want = (-blades - thrust * math::cos(t.alpha)) * dt / p.mass_kg;
+    let got = cut - running;
+    assert!(
+        (got - want).abs() < 0.01 * want.abs(),
+        "ΔVa {got} m/s over one step, want {want} (blades {blades} N, thrust {thrust} N)"
+    );
+    // Not the book's formula at δt = 0 (a solid disc, ½ ρ S_prop Va²): that would
+    // have slowed it ≈ 5 times more.
+    let disc = (-0.5 * rho * pr.area_m2 * va * va - thrust * math::cos(t.alpha)) * dt / p.mass_kg;
+    assert!((got - disc).abs() > 0.5 * disc.abs(), "{got} m/s is the disc's {disc}");
 }
 
 #[test]
