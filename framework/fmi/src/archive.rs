@@ -235,4 +235,25 @@ mod tests {
                 .starts_with("it holds no modelDescription.xml")
         );
     }
+
+    #[test]
+    fn refuses_symbolic_links() {
+        let mut out = std::io::Cursor::new(Vec::new());
+        let mut w = zip::ZipWriter::new(&mut out);
+        w.start_file("modelDescription.xml", zip::write::SimpleFileOptions::default())
+            .unwrap();
+        w.write_all(b"<x/>").unwrap();
+        w.add_symlink(
+            "resources/passwd",
+            "/etc/passwd",
+            zip::write::SimpleFileOptions::default(),
+        )
+        .unwrap();
+        w.finish().unwrap();
+        let e = unpack(&out.into_inner()).unwrap_err();
+        assert_eq!(
+            e,
+            "its entry `resources/passwd` is a symbolic link; refusing to unpack it"
+        );
+    }
 }
