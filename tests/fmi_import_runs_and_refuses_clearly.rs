@@ -577,3 +577,34 @@ fn python_lib(python: &Path) -> String {
         .unwrap();
     common::text(&out.stdout).trim().to_string()
 }
+
+#[test]
+fn a_string_output_is_refused_with_what_to_do() {
+    let fmus = fmus!();
+    // The gain with a String output added to its modelDescription.xml (Python's zipfile).
+    let dir = common::scratch("fmi-string-output");
+    let fmu = dir.join("str.fmu");
+    let script = r#"
+import sys, zipfile
+src, dst = sys.argv[1], sys.argv[2]
+with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+    for e in a.infolist():
+        data = a.read(e.filename)
+        if e.filename == "modelDescription.xml":
+            data = data.decode().replace('<ScalarVariable name="k"',
+                '<ScalarVariable name="label" valueReference="9" causality="output" variability="discrete"><String/></ScalarVariable>\n    <ScalarVariable name="k"', 1).encode()
+        b.writestr(e, data)
+"#;
+    let out = std::process::Command::new("python3")
+        .args(["-c", script])
+        .arg(fmus.join("gain_fmi2.fmu"))
+        .arg(&fmu)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    let e = build_error(&dir, "FMUS/str.fmu", "", "\"src.y -> f.u\"");
+    assert_eq!(
+        e,
+        "bad.ron:4:10: component f: output `label` is of type String, which cannot be a port (shipland ports carry numbers and booleans): export the FMU without it, or as a parameter"
+    );
+}

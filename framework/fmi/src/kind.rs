@@ -194,7 +194,7 @@ fn ports(md: &ModelDescription, causality: Causality) -> Result<Vec<PortMap>, St
             VarType::Boolean => ValueType::Bool,
             other => {
                 return Err(format!(
-                    "{what} `{}` is of type {:?}, which cannot be a port (shipland ports carry numbers and booleans)",
+                    "{what} `{}` is of type {:?}, which cannot be a port (shipland ports carry numbers and booleans): export the FMU without it, or as a parameter",
                     v.name, other
                 ));
             }
