@@ -156,17 +156,25 @@ impl Fmu {
 #[derive(Default)]
 pub struct LogSink {
     lines: Mutex<Vec<(LogLevel, String)>>,
+    /// How many lines `lines` holds, read without the lock (a step checks it twice).
+    count: AtomicUsize,
 }
 
 impl LogSink {
     pub fn take(&self) -> Vec<(LogLevel, String)> {
-        std::mem::take(&mut *self.lines.lock().unwrap_or_else(|p| p.into_inner()))
+        if self.count.load(Ordering::Acquire) == 0 {
+            return Vec::new();
+        }
+        let mut l = self.lines.lock().unwrap_or_else(|p| p.into_inner());
+        self.count.store(0, Ordering::Release);
+        std::mem::take(&mut *l)
     }
 
     fn push(&self, level: LogLevel, message: String) {
         let mut l = self.lines.lock().unwrap_or_else(|p| p.into_inner());
         if l.len() < 10_000 {
             l.push((level, message));
+            self.count.store(l.len(), Ordering::Release);
         }
     }
 
@@ -183,7 +191,7 @@ impl LogSink {
     }
 
     fn len(&self) -> usize {
-        self.lines.lock().unwrap_or_else(|p| p.into_inner()).len()
+        self.count.load(Ordering::Acquire)
     }
 }
 

@@ -77,8 +77,8 @@ pub struct Instance {
     input_ix: Vec<usize>,
     output_sig: Vec<usize>,
     pub mode: Mode,
-    /// Index in the manifest's `vars` of each value reference.
-    vars: Vec<Option<usize>>,
+    /// Each value reference's variable and type (indexed by the reference).
+    vars: Vec<Option<(shipland_fmi::export::manifest::Var, Ty)>>,
     scratch: [f64; 1],
     /// Time of the last successful step's end, seconds.
     pub last_successful_time: f64,
@@ -160,8 +160,14 @@ impl Instance {
         let outputs = manifest.outputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
         let top = manifest.vars.iter().map(|v| v.vr as usize + 1).max().unwrap_or(0);
         let mut vars = vec![None; top];
-        for (i, v) in manifest.vars.iter().enumerate() {
-            vars[v.vr as usize] = Some(i);
+        for v in &manifest.vars {
+            let ty = match v.target {
+                Target::Time => Ty::Float64,
+                Target::Input(i) => manifest.inputs[i].ty,
+                Target::Output(i) => manifest.outputs[i].ty,
+                Target::Param(i) => manifest.params[i].ty,
+            };
+            vars[v.vr as usize] = Some((*v, ty));
         }
         Ok(Instance {
             name: name.to_string(),
@@ -375,7 +381,7 @@ impl Instance {
             .get(vr as usize)
             .copied()
             .flatten()
-            .map(|i| self.manifest.vars[i])
+            .map(|(v, _)| v)
             .ok_or_else(|| format!("no variable has value reference {vr}"))
     }
 
@@ -397,6 +403,15 @@ impl Instance {
         }
     }
 
+    /// A value reference's variable and type, or why there is none.
+    fn var_ty(&self, vr: u32) -> Result<(shipland_fmi::export::manifest::Var, Ty), String> {
+        self.vars
+            .get(vr as usize)
+            .copied()
+            .flatten()
+            .ok_or_else(|| format!("no variable has value reference {vr}"))
+    }
+
     /// Gets the values of `vrs` of type `ty` as numbers (booleans 0/1), FMI 3.0 arrays
     /// flattened, in order, into `out`, which must hold exactly that many.
     pub fn get_numbers(&mut self, vrs: &[u32], ty: Ty, out: &mut [f64]) -> Result<(), String> {
@@ -410,8 +425,8 @@ impl Instance {
         let mut at = 0usize;
         let time = self.time();
         for &vr in vrs {
-            let v = self.var(vr)?;
-            if self.ty_of(v.target) != ty {
+            let (v, vty) = self.var_ty(vr)?;
+            if vty != ty {
                 return Err(format!(
                     "variable `{}` (vr {vr}) is not of this type",
                     self.var_name(&v)
