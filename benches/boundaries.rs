@@ -115,81 +115,70 @@ struct Variants {
     graphs: Vec<(&'static str, PathBuf)>,
 }
 
-fn variants() -> Vec<Variants> {
+/// One block's variants: its sources alone, then native, plugin, FMU 3.0 and 2.0
+/// (the native graph exported), each graph the sources and that block.
+fn family(
+    family: &'static str,
+    tag: &str,
+    sources: &str,
+    wires: &str,
+    native: &str,
+    (plugin_lib, plugin_block): (&str, &str),
+) -> Variants {
     use shipland_fmi::md::FmiVersion::{V2, V3};
-    let aircraft_native = graph(
-        "aircraft_native",
-        "",
-        AIRCRAFT_SOURCES,
-        Some(r#"(name: "a", kind: "point_mass_aircraft"),"#),
-        AIRCRAFT_WIRES,
-    );
-    let a3 = export(&aircraft_native, "aircraft3", V3);
-    let a2 = export(&aircraft_native, "aircraft2", V2);
-    let gain_native = graph(
-        "gain_native",
-        "",
-        GAIN_SOURCES,
-        Some(r#"(name: "a", kind: "gain", params: (k: 2.0)),"#),
-        GAIN_WIRES,
-    );
-    let g3 = export(&gain_native, "gain3", V3);
-    let g2 = export(&gain_native, "gain2", V2);
-    let fmu = |p: &Path| format!("(name: \"a\", kind: \"fmu\", path: {:?}),", p.display().to_string());
+    let name = |v: &str| format!("{tag}_{v}");
+    let native = graph(&name("native"), "", sources, Some(native), wires);
+    let fmu = |fmi, v: &str| {
+        let f = export(&native, &name(v), fmi);
+        let entry = format!("(name: \"a\", kind: \"fmu\", path: {:?}),", f.display().to_string());
+        graph(&name(&format!("{v}_graph")), "", sources, Some(&entry), wires)
+    };
+    let (fmu3, fmu2) = (fmu(V3, "fmu3"), fmu(V2, "fmu2"));
+    Variants {
+        family,
+        graphs: vec![
+            ("sources only", graph(&name("sources"), "", sources, None, "")),
+            ("native", native),
+            (
+                "plugin",
+                graph(
+                    &name("plugin"),
+                    &format!("{plugin_lib:?}"),
+                    sources,
+                    Some(plugin_block),
+                    wires,
+                ),
+            ),
+            ("FMU 3.0", fmu3),
+            ("FMU 2.0", fmu2),
+        ],
+    }
+}
+
+fn variants() -> Vec<Variants> {
     vec![
-        Variants {
-            family: "point-mass aircraft",
-            graphs: vec![
-                (
-                    "sources only",
-                    graph("aircraft_sources", "", AIRCRAFT_SOURCES, None, ""),
-                ),
-                ("native", aircraft_native),
-                (
-                    "plugin",
-                    graph(
-                        "aircraft_plugin",
-                        "\"shipland_silver_fox\"",
-                        AIRCRAFT_SOURCES,
-                        Some(r#"(name: "a", kind: "plugin_point_mass_aircraft"),"#),
-                        AIRCRAFT_WIRES,
-                    ),
-                ),
-                (
-                    "FMU 3.0",
-                    graph("aircraft_fmu3", "", AIRCRAFT_SOURCES, Some(&fmu(&a3)), AIRCRAFT_WIRES),
-                ),
-                (
-                    "FMU 2.0",
-                    graph("aircraft_fmu2", "", AIRCRAFT_SOURCES, Some(&fmu(&a2)), AIRCRAFT_WIRES),
-                ),
-            ],
-        },
-        Variants {
-            family: "gain",
-            graphs: vec![
-                ("sources only", graph("gain_sources", "", GAIN_SOURCES, None, "")),
-                ("native", gain_native),
-                (
-                    "plugin",
-                    graph(
-                        "gain_plugin",
-                        "\"shipland_plugin_testkit\"",
-                        GAIN_SOURCES,
-                        Some(r#"(name: "a", kind: "kit_scale", params: (k: 2.0)),"#),
-                        GAIN_WIRES,
-                    ),
-                ),
-                (
-                    "FMU 3.0",
-                    graph("gain_fmu3", "", GAIN_SOURCES, Some(&fmu(&g3)), GAIN_WIRES),
-                ),
-                (
-                    "FMU 2.0",
-                    graph("gain_fmu2", "", GAIN_SOURCES, Some(&fmu(&g2)), GAIN_WIRES),
-                ),
-            ],
-        },
+        family(
+            "point-mass aircraft",
+            "aircraft",
+            AIRCRAFT_SOURCES,
+            AIRCRAFT_WIRES,
+            r#"(name: "a", kind: "point_mass_aircraft"),"#,
+            (
+                "shipland_silver_fox",
+                r#"(name: "a", kind: "plugin_point_mass_aircraft"),"#,
+            ),
+        ),
+        family(
+            "gain",
+            "gain",
+            GAIN_SOURCES,
+            GAIN_WIRES,
+            r#"(name: "a", kind: "gain", params: (k: 2.0)),"#,
+            (
+                "shipland_plugin_testkit",
+                r#"(name: "a", kind: "kit_scale", params: (k: 2.0)),"#,
+            ),
+        ),
     ]
 }
 

@@ -71,7 +71,7 @@ pub struct Instance {
     changed: Vec<bool>,
     changed_since_build: bool,
     inputs: Vec<Value>,
-    outputs: Vec<Value>,
+    /// The model, once initialisation built it; the outputs are read from it.
     sim: Option<Simulation>,
     /// The model's index of each input, the signal of each output.
     input_ix: Vec<usize>,
@@ -92,7 +92,6 @@ struct Saved {
     params: Vec<PValue>,
     changed: Vec<bool>,
     inputs: Vec<Value>,
-    outputs: Vec<Value>,
     mode: Mode,
     last: f64,
 }
@@ -157,7 +156,6 @@ impl Instance {
         }
         let params: Vec<PValue> = manifest.params.iter().map(parse_start).collect();
         let inputs = manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
-        let outputs = manifest.outputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
         let top = manifest.vars.iter().map(|v| v.vr as usize + 1).max().unwrap_or(0);
         let mut vars = vec![None; top];
         for v in &manifest.vars {
@@ -175,7 +173,6 @@ impl Instance {
             changed_since_build: false,
             params,
             inputs,
-            outputs,
             resources: resources.to_path_buf(),
             sink,
             logging_on,
@@ -259,17 +256,8 @@ impl Instance {
         self.input_ix = input_ix;
         self.output_sig = output_sig;
         self.sim = Some(sim);
-        self.read_outputs();
         self.changed_since_build = false;
         Ok(())
-    }
-
-    fn read_outputs(&mut self) {
-        if let Some(sim) = &self.sim {
-            for (k, &s) in self.output_sig.iter().enumerate() {
-                self.outputs[k] = sim.read(s).clone();
-            }
-        }
     }
 
     /// The model, built if it is not yet (or a parameter changed since, before stepping).
@@ -349,7 +337,6 @@ impl Instance {
         r.map_err(|e| e.to_string())?;
         let now = self.sim.as_ref().map_or(0.0, |s| s.time().0 as f64 / 1e9);
         self.last_successful_time = now;
-        self.read_outputs();
         Ok(status)
     }
 
@@ -366,7 +353,6 @@ impl Instance {
         self.params = self.manifest.params.iter().map(parse_start).collect();
         self.changed = vec![false; self.params.len()];
         self.inputs = self.manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
-        self.outputs = self.manifest.outputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
         self.sim = None;
         self.mode = Mode::Instantiated;
         self.last_successful_time = 0.0;
@@ -415,7 +401,7 @@ impl Instance {
     /// Gets the values of `vrs` of type `ty` as numbers (booleans 0/1), FMI 3.0 arrays
     /// flattened, in order, into `out`, which must hold exactly that many.
     pub fn get_numbers(&mut self, vrs: &[u32], ty: Ty, out: &mut [f64]) -> Result<(), String> {
-        if (self.mode == Mode::Instantiated || self.mode == Mode::Initialization)
+        if (self.sim.is_none() || self.mode == Mode::Instantiated || self.mode == Mode::Initialization)
             && vrs
                 .iter()
                 .any(|&vr| matches!(self.var(vr).map(|v| v.target), Ok(Target::Output(_))))
@@ -439,7 +425,10 @@ impl Instance {
                     &one
                 }
                 Target::Input(i) => flat(&self.inputs[i], &mut self.scratch),
-                Target::Output(i) => flat(&self.outputs[i], &mut self.scratch),
+                Target::Output(i) => {
+                    let sim = self.sim.as_ref().ok_or("the model is not built")?;
+                    flat(sim.read(self.output_sig[i]), &mut self.scratch)
+                }
                 Target::Param(i) => match &self.params[i] {
                     PValue::Reals(x) => x,
                     PValue::Int(x) => {
@@ -472,7 +461,7 @@ impl Instance {
 
     /// Gets integers exactly (`i64`).
     pub fn get_ints(&mut self, vrs: &[u32]) -> Result<Vec<i64>, String> {
-        if self.mode == Mode::Instantiated || self.mode == Mode::Initialization {
+        if self.sim.is_none() || self.mode == Mode::Instantiated || self.mode == Mode::Initialization {
             self.ensure_built()?;
         }
         let mut out = Vec::new();
@@ -480,7 +469,11 @@ impl Instance {
             let v = self.var(vr)?;
             let x = match v.target {
                 Target::Input(i) => &self.inputs[i],
-                Target::Output(i) => &self.outputs[i],
+                Target::Output(i) => self
+                    .sim
+                    .as_ref()
+                    .ok_or("the model is not built")?
+                    .read(self.output_sig[i]),
                 Target::Param(i) => match &self.params[i] {
                     PValue::Int(x) => {
                         out.push(*x);
@@ -634,7 +627,6 @@ impl Instance {
             params: self.params.clone(),
             changed: self.changed.clone(),
             inputs: self.inputs.clone(),
-            outputs: self.outputs.clone(),
             mode: self.mode,
             last: self.last_successful_time,
         };
@@ -659,7 +651,6 @@ impl Instance {
         let sim = self.sim.as_mut().ok_or("the model is not built")?;
         sim.load_state(&s.sim).map_err(|e| e.to_string())?;
         self.inputs = s.inputs;
-        self.outputs = s.outputs;
         self.mode = s.mode;
         self.last_successful_time = s.last;
         Ok(())

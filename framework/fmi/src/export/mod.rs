@@ -43,7 +43,7 @@ pub mod manifest;
 use crate::md::FmiVersion;
 use manifest::{Manifest, Param, Port, Target, Ty, Var};
 use shipland_framework::Error;
-use shipland_framework::graph::build::{LoadOptions, Model, StopChoice, load, load_flat};
+use shipland_framework::graph::build::{LoadOptions, Model, StopChoice, build_with, load, load_flat};
 use shipland_framework::graph::file::GraphFile;
 use shipland_framework::registry::Registry;
 use shipland_framework::schema::ParamType;
@@ -345,9 +345,10 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
         memory = Some(m.clone());
         load_opts.loader = Some(m);
     }
-    let model = load(&part.file, registry, &load_opts)?;
+    // Read once: the plugins it names give the kinds' schemas, then it is built.
     let flat = load_flat(&part.file, registry, &load_opts)?;
     let kinds = registry.with_plugins(&flat.plugins)?;
+    let model = build_with(flat, registry, &load_opts)?;
 
     // Ports.
     let mut inputs = Vec::new();
