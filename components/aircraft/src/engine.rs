@@ -63,7 +63,7 @@ struct EngineState {
 /// D⁴) and the power it absorbs with the cube (P = C_P ρ n³ D⁵); at a constant
 /// specific fuel consumption the fuel flow is proportional to that power. So at full
 /// throttle, in steady state, T = T_max = 40 N and fuel_flow = C_s = 0.5 g/s
-/// (DOMAIN-DEFAULTS); at throttle δT the steady thrust is T_max δT². The thrust's
+/// (both est.); at throttle δT the steady thrust is T_max δT². The thrust's
 /// fall-off with airspeed is not modelled: T_max is read as the thrust available
 /// over the approach-to-cruise range (20–25 m/s), not the static thrust.
 ///

@@ -9,7 +9,7 @@
 //! [`CutRule::cuts`] in segment 2.
 //!
 //! # Why these gains (the shipped defaults)
-//! The autopilot closes the inner loops (DOMAIN-DEFAULTS): turn rate first order
+//! The autopilot closes the inner loops (est.): turn rate first order
 //! with τ ≈ 0.7 s (bandwidth 1/τ ≈ 1.4 rad/s), climb rate second order with
 //! ω ≈ 0.7 rad/s, ζ ≈ 0.8. The outer loops are placed several times slower, so
 //! that the inner loops look like unit gains to them:
@@ -90,7 +90,8 @@ pub struct VerticalDesign {
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, schemars::JsonSchema)]
 pub enum CutRule {
     /// Cut once the along-track distance to the net is at most this, m
-    /// (the paper: 25 m).
+    /// (Kaminer et al., *Cooperative Control of Small UAVs for Naval Applications*,
+    /// fig. 1: 25 m).
     Distance(f64),
     /// Cut once the along-track distance over the closure speed (relative to
     /// the net) is at most this, s.

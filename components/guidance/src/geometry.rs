@@ -1,5 +1,6 @@
-//! The geometry of the glideslope and of path following (PAPER-NOTES sections III
-//! and IV), as plain functions of vectors: no state, no time.
+//! The geometry of the glideslope and of path following (Kaminer et al.,
+//! *Cooperative Control of Small UAVs for Naval Applications*, sections III and IV),
+//! as plain functions of vectors: no state, no time.
 //!
 //! Order of use: [`glideslope_from_heading`] builds the stabilised line from the
 //! net's centre and heading; [`SerretFrenet::along`] gives the frame {F} of any
@@ -33,7 +34,7 @@ pub fn heading_from_diagonal(p1: Vector3<f64>, p2: Vector3<f64>) -> f64 {
     math::wrap_pi(math::atan2(d.y, d.x) - math::FRAC_PI_2)
 }
 
-/// The glideslope of PAPER-NOTES section III, stabilised.
+/// The glideslope of the paper's section III, stabilised.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Glideslope {
     /// p_t, the net's centre (the line's bottom end) in {U} \[m\].
@@ -81,7 +82,7 @@ pub struct SerretFrenet {
     pub b: Vector3<f64>,
 }
 
-/// Errors of a point relative to a line, resolved in {F} (PAPER-NOTES section IV).
+/// Errors of a point relative to a line, resolved in {F} (the paper, section IV).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrenetErrors {
     /// p_e = (0, Nᵀ(p_line − p), Bᵀ(p_line − p)) \[m\]: the line as seen from the

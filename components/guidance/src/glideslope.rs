@@ -1,6 +1,7 @@
 //! `glideslope`: the ground station's estimate of the net and of the glideslope
-//! attached to it (PAPER-NOTES section III), from the two net-corner DGPS
-//! receivers and the net's barometer — never from the ship's truth.
+//! attached to it (Kaminer et al., *Cooperative Control of Small UAVs for Naval
+//! Applications*, section III), from the two net-corner DGPS receivers and the
+//! net's barometer — never from the ship's truth.
 //!
 //! Calls, at each of the block's steps at time t:
 //! - `output` reads only `approach_airspeed` (the vehicle's constant, passed on as
@@ -113,7 +114,7 @@ struct Estimate {
 /// one: with the shipped tuning its σ falls below 1° within ≈ 3 s of the first
 /// fixes and to ≈ 0.04° (by the filter's covariance) after half a minute.
 /// Measured over ten sea-state-3 runs (`models/autoland_sea_state_3.ron`, every
-/// DOMAIN-DEFAULTS error on): RMS heading error 0.26° from 5 to 15 s, 0.09°
+/// default error on): RMS heading error 0.26° from 5 to 15 s, 0.09°
 /// from 15 to 30 s and 0.10° after (largest 0.25°), against the diagonal's 11°. The two are
 /// fused by their variances; the diagonal matters only in the first seconds and
 /// when the ship is (nearly) stopped, where the course is undefined. This assumes

@@ -3,7 +3,8 @@
 //!
 //! - [`glideslope`] (kind `glideslope`, ground station, 20 Hz): the net's centre,
 //!   heading and the stabilised glideslope attached to it, from the net's two DGPS
-//!   receivers and its barometer (PAPER-NOTES section III).
+//!   receivers and its barometer (Kaminer et al., *Cooperative Control of Small UAVs
+//!   for Naval Applications*, section III).
 //! - [`path_follower`] (kind `path_follower`, ground station, 20 Hz): Serret–Frenet
 //!   path following of segment 1 and the glideslope, turn-rate, climb-rate and
 //!   airspeed commands to the autopilot, and the engine cut (section IV).
@@ -76,7 +77,8 @@ mod tests {
         fn parses<K: Kind>() -> K::Params {
             ron::from_str::<K::Params>(&K::defaults()).unwrap_or_else(|e| panic!("{}: {e}", K::NAME))
         }
-        // The numbers DOMAIN-DEFAULTS fixes, pinned: a typo would move every result.
+        // The shipped numbers (sources in models/guidance/), pinned: a typo would move
+        // every result.
         let g = parses::<GlideslopeEstimator>();
         assert_eq!((g.gamma_deg, g.length_m), (6.0, 400.0));
         let p = parses::<PathFollower>();

@@ -101,7 +101,7 @@ struct ImpactState {
 /// exact; with the net rolling, the error is of second order in the step.
 ///
 /// **Captured** when |lateral| ≤ (W − b)/2 and |vertical| ≤ H/2: laterally the
-/// whole span must be inside the net's width (DOMAIN-DEFAULTS); b is the UAV's
+/// whole span must be inside the net's width (est.: no source found); b is the UAV's
 /// own, input `wing_span` (a UAV subgraph's, from its airframe's parameter file),
 /// and one outside [0, W) stops the run with the port's name; vertically the
 /// UAV's centre must be within the net's height. The vertical rule takes the UAV

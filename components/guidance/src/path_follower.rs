@@ -1,5 +1,5 @@
-//! `path_follower`: the ground station's path-following controller (PAPER-NOTES
-//! section IV). It flies segment 1 (a planned reference trajectory, or until a
+//! `path_follower`: the ground station's path-following controller (Kaminer et al.,
+//! *Cooperative Control of Small UAVs for Naval Applications*, section IV). It flies segment 1 (a planned reference trajectory, or until a
 //! planner exists a straight line to the glideslope's top) and segment 2 (the
 //! glideslope), through turn-rate, climb-rate and airspeed commands to the
 //! autopilot, and cuts the engine before the net.
@@ -129,7 +129,7 @@ struct FollowerState {
 /// So r = p̂_UAV − p_t and w = v̂_UAV − v_net. The lines move with the net, so
 /// **relative** velocity is what changes the cross-track and vertical errors,
 /// and w is used for them. The along-track speed is left to the autopilot's
-/// airspeed loop: `airspeed_cmd` = v_c (air-relative, as DOMAIN-DEFAULTS has it).
+/// airspeed loop: `airspeed_cmd` = v_c (air-relative, est.).
 ///
 /// # Segments
 /// - 0: waiting for a valid glideslope and a first UAV fix (no command: the
@@ -141,7 +141,7 @@ struct FollowerState {
 ///   guidance started to the glideslope's top p0.
 /// - 2: **the glideslope**, from the moment of **capture**: the UAV's nearest
 ///   point on the glideslope has passed its top, s* = Tᵀ(p − p_t) + d ≥ 0
-///   (PAPER-NOTES' s*), evaluated relative to the net. A UAV that starts past the
+///   (the paper's s*, section IV), evaluated relative to the net. A UAV that starts past the
 ///   top goes to segment 2 at once.
 ///
 /// Limits: the lateral law assumes the UAV heads roughly along its line (it

@@ -1,5 +1,6 @@
-//! The reference trajectory message: how a planner (the direct method of
-//! PAPER-NOTES section II, a later issue) hands segment 1 to the path follower.
+//! The reference trajectory message: how a planner (the direct method of section II
+//! of Kaminer et al., *Cooperative Control of Small UAVs for Naval Applications*, a
+//! later issue) hands segment 1 to the path follower.
 //!
 //! One message is one point of the planned trajectory: where the UAV should be,
 //! how fast it should be moving, and the instant both are valid for. The path

@@ -74,7 +74,7 @@ mod tests {
         parses::<Barometer>();
         parses::<DgpsReceiver>();
         parses::<GpsErrorSource>();
-        // The numbers the files hold are DOMAIN-DEFAULTS' (a typo there would
+        // The numbers the files hold, each with its source there (a typo would
         // shift every result, so pin them).
         let d: DgpsReceiverParams = ron::from_str(&DgpsReceiver::defaults()).unwrap();
         assert_eq!(

@@ -1,4 +1,6 @@
-//! The DGPS error has the paper's size and the structure DOMAIN-DEFAULTS gives it:
+//! The DGPS error has the paper's size (Kaminer et al., *Cooperative Control of Small
+//! UAVs for Naval Applications*, section III) and the structure of Beard & McLain's
+//! GPS model (*Small Unmanned Aircraft*, 2012; the split into parts is an est.):
 //! per axis σ ≈ 1 m horizontally and ≈ 3 m vertically (common-mode + own + white),
 //! and the receiver's own part decorrelates with τ = 60 s.
 //!

@@ -13,7 +13,8 @@
 //!
 //! - centre c = (−aft_of_cg, 0, deck_above_cg + center_above_deck);
 //! - p1 = c + (0, −W/2, −H/2), the lower starboard corner, and p2 = c + (0, W/2, H/2),
-//!   the upper port corner: the two DGPS antennas, on the diagonal (PAPER-NOTES);
+//!   the upper port corner: the two DGPS antennas, on the diagonal (Kaminer et al.,
+//!   *Cooperative Control of Small UAVs for Naval Applications*, section III, fig. 5);
 //! - the normal n = R · (−1, 0, 0): perpendicular to the net's plane, pointing aft,
 //!   against the ship's motion.
 //!

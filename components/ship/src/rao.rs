@@ -26,7 +26,7 @@
 //! *Estimation of ship motions using closed-form expressions*, Ocean Eng. 31 (2004)
 //! 61–85, for a box-shaped, homogeneously loaded hull of length L, beam B and draft
 //! T (block and waterplane coefficients 1, as in Fossen's MSS rendering of them:
-//! DOMAIN-DEFAULTS gives no others). Per unit length the hull has mass plus added
+//! the frigate's estimated hull gives no others). Per unit length the hull has mass plus added
 //! mass 2ρBT and waterplane stiffness ρgB, hence the natural frequency
 //! ωn = √(g/(2T)) (6.0 s for T = 4.5 m), and wave-radiation damping from the
 //! two-dimensional amplitude ratio A = 2 sin(kBα²/2) exp(−kTα²), α = ωe/ω.

@@ -340,8 +340,9 @@ mod tests {
     fn the_shipped_frigate_parses_and_is_the_domain_default() {
         let p = defaults();
         assert_eq!(p.check(), Ok(()));
-        // DOMAIN-DEFAULTS: frigate L 124 m, B 13.7 m, draft 4.5 m, roll 9 s, ζ 0.1;
-        // 10 m/s under way; net 45 m aft, centre 4 m above the deck, 6 × 4 m.
+        // est. (FFG-7-like): frigate L 124 m, B 13.7 m, draft 4.5 m, roll 9 s, ζ 0.1;
+        // 10 m/s under way (Kaminer et al., *Cooperative Control of Small UAVs for
+        // Naval Applications*); est.: net 45 m aft, centre 4 m above the deck, 6 × 4 m.
         assert_eq!(p.speed_m_s, 10.0);
         assert_eq!(
             (

@@ -58,7 +58,9 @@ mod tests {
     #[test]
     fn the_shipped_parameter_files_parse_into_params() {
         let sea_state_3: WindParams = ron::from_str(&Wind::defaults()).unwrap_or_else(|e| panic!("{e}"));
-        // DOMAIN-DEFAULTS' numbers, pinned (a typo would shift every result).
+        // The sources' numbers, pinned (a typo would shift every result): mean wind
+        // 13.5 kn at 19.5 m, 1/7 power law (Bales 1983, sea state 3); W20 15 kn,
+        // light turbulence (MIL-F-8785C); the 3 m floor (est.).
         assert_eq!(
             (
                 sea_state_3.mean_speed_kn,

@@ -2,7 +2,7 @@
 //!
 //! Speed at height h (z Up in {U}, from sea level):
 //! `W(h) = W_ref (max(h, h_min) / h_ref)^α`, with the sea-state-3 defaults
-//! W_ref = 13.5 kn at h_ref = 19.5 m and α = 1/7 (Bales 1983, DOMAIN-DEFAULTS),
+//! W_ref = 13.5 kn at h_ref = 19.5 m and α = 1/7 (Bales 1983, sea state 3),
 //! and h_min the same 3 m floor as the turbulence's (near the sea, the profile's
 //! log-like fall to zero is not what a UAV over a deck meets).
 //!
@@ -18,7 +18,7 @@
 //! A wind from the East (θ_from = 0) blows toward −x. Scenarios usually name it
 //! against the ship: [`from_ship_relative`] turns a relative bearing (clockwise from
 //! the bow, as a sailor reads it: 90° is the starboard beam) into θ_from, and
-//! [`from_starboard_beam`] is the DOMAIN-DEFAULTS case.
+//! [`from_starboard_beam`] is the default case (est.).
 
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -122,7 +122,7 @@ mod tests {
 
     #[test]
     fn the_wind_over_the_deck_is_12_m_s_from_35_degrees_on_the_starboard_bow() {
-        // DOMAIN-DEFAULTS: ship at 10 m/s, wind 7 m/s from the starboard beam →
+        // The default case (est.): ship at 10 m/s, wind 7 m/s from the starboard beam →
         // over the deck ≈ 12 m/s from 35° on the starboard bow. Ship heading North.
         let course = math::FRAC_PI_2;
         let wind = MeanWind::new(7.0, 19.5, 1.0 / 7.0, 3.0, from_starboard_beam(course)).velocity(19.5);
