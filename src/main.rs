@@ -13,6 +13,7 @@
 
 mod campaign;
 mod fmu;
+mod hil;
 mod plot;
 
 use clap::{Parser, Subcommand};
@@ -200,6 +201,18 @@ enum Command {
     Fmu {
         #[command(subcommand)]
         command: fmu::FmuCommand,
+    },
+    /// Hardware in the loop: a graph's ground station and vehicles in two processes
+    /// joined by UDP, in lockstep (the same records as one process) or paced by the
+    /// wall clock.
+    ///
+    /// The graph's `split: (ground: [...])` names the ground station's components;
+    /// every connection across the cut is carried each base step. `hil run` starts
+    /// both sides on loopback; `hil ground` and `hil vehicles` start one each (on two
+    /// machines: give --listen and --peer, and the same --token).
+    Hil {
+        #[command(subcommand)]
+        command: hil::HilCommand,
     },
 }
 
@@ -508,6 +521,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Fmu { command } => fmu::dispatch(command),
+        Command::Hil { command } => hil::dispatch(command),
         Command::Kinds { kind, plugins } => {
             let mut reg = registry();
             let here = std::env::current_dir().unwrap_or_default();

@@ -65,8 +65,9 @@ fn the_aerosonde_graphs_load_and_differ_from_the_silver_fox_s_only_in_the_uav() 
     ] {
         let r = shipland(&["check", aerosonde]);
         assert!(r.status.success(), "{aerosonde}: {}", text(&r.stderr));
-        // Outside the header, the `uav` entry and the record's names inside the UAV
-        // (its controls), the two graphs are the same lines.
+        // Outside the header, the `uav` entry, the record's names inside the UAV
+        // (its controls) and the ground station's vertical law for this vehicle
+        // (a PI: the graph says why), the two graphs are the same lines.
         let body = |f: &str| -> Vec<String> {
             let text = std::fs::read_to_string(root().join(f)).unwrap();
             let start = text.find("Graph(").unwrap();
@@ -81,6 +82,10 @@ fn the_aerosonde_graphs_load_and_differ_from_the_silver_fox_s_only_in_the_uav() 
                 .map(|l| {
                     l.replace("_aerosonde\"", "\"")
                         .replace("aerosonde_uav", "silver_fox_uav")
+                        .replace(
+                            r#"kind: "path_follower", params: (vertical: (derivative_gain: 0.0))),"#,
+                            r#"kind: "path_follower"),"#,
+                        )
                 })
                 .collect()
         };

@@ -295,7 +295,12 @@ fn a_replay_names_the_boundary_signals_its_record_lacks() {
     .to_string();
     let want = format!(
         "{}: cannot replay `uav`: the record lacks its boundary at every step:\n  \
+         `uav_link.airspeed_cmd` (feeding uav.airspeed_cmd): not in the record\n  \
+         `uav_link.climb_rate_cmd` (feeding uav.climb_rate_cmd): not in the record\n  \
+         `uav_link.cmd_seq` (feeding uav.cmd_seq): not in the record\n  \
+         `uav_link.cut` (feeding uav.cut): not in the record\n  \
          `gps_common.error` (feeding uav.gps_common_error): not in the record\n  \
+         `uav_link.turn_rate_cmd` (feeding uav.turn_rate_cmd): not in the record\n  \
          `wind.wind` (feeding uav.wind): recorded every 0.05 s, but written every 0.01 s: record it at 100 Hz\n\
          add the signals to the graph's record, e.g. `(signals: [\"…\"], rate_hz: …)`, and run it again",
         run.join("record").display()

@@ -64,6 +64,8 @@ pub enum StopReason {
     Signal(String),
     /// An error stopped it (its message).
     Error(String),
+    /// The driver ended it, saying why (a split run's peer ended).
+    Ended(String),
 }
 
 impl std::fmt::Display for StopReason {
@@ -72,6 +74,7 @@ impl std::fmt::Display for StopReason {
             StopReason::Time => write!(f, "stop time reached"),
             StopReason::Signal(s) => write!(f, "{s} became true"),
             StopReason::Error(e) => write!(f, "error: {e}"),
+            StopReason::Ended(why) => write!(f, "{why}"),
         }
     }
 }
@@ -316,11 +319,32 @@ impl Simulation {
         r
     }
 
+    /// The output pass of only the blocks marked in `only` (indexed by block), in
+    /// the model's order: for a driver that needs some outputs before it can set the
+    /// inputs of the same instant (a split run's boundary: the outputs that do not
+    /// depend on the inputs within a step, computed by the blocks that feed them).
+    /// The whole pass still runs at [`Simulation::update`].
+    pub fn output_some(&mut self, only: &[bool]) -> Result<(), Error> {
+        self.check_running()?;
+        let r = self.output_pass_of(Some(only));
+        if let Err(e) = &r {
+            self.failed = Some(e.to_string());
+        }
+        r
+    }
+
     fn output_pass(&mut self) -> Result<(), Error> {
+        self.output_pass_of(None)
+    }
+
+    fn output_pass_of(&mut self, only: Option<&[bool]>) -> Result<(), Error> {
         let n = self.step;
         let t = self.time();
         let model = &mut self.model;
         for &bi in &model.order {
+            if only.is_some_and(|o| !o.get(bi).copied().unwrap_or(false)) {
+                continue;
+            }
             let block = &mut model.blocks[bi];
             let due = self.next_due[bi] == n;
             self.due[bi] = due;

@@ -24,6 +24,7 @@ pub mod math;
 pub mod output;
 pub mod record;
 pub mod registry;
+pub mod remote;
 pub mod replay;
 pub mod rng;
 pub mod run;

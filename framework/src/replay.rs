@@ -27,7 +27,7 @@ use crate::graph::build::{LoadOptions, StopChoice, load, load_flat};
 use crate::graph::file::RecordSpec;
 use crate::record::Record;
 use crate::registry::Registry;
-use crate::run::{RunResult, run_driven};
+use crate::run::{Feed as Step, RunResult, run_driven};
 use crate::time::{NANOS_PER_SEC, Time};
 use crate::value::Value;
 use std::path::Path;
@@ -269,7 +269,7 @@ pub fn replay(
         &mut |sim: &mut Simulation| {
             let t = sim.time();
             if t > end {
-                return Ok(false);
+                return Ok(Step::End(crate::exec::StopReason::Time));
             }
             for (f, i) in feeds.iter().zip(next.iter_mut()) {
                 while f.samples.get(*i).is_some_and(|(ts, _)| *ts < t) {
@@ -282,7 +282,7 @@ pub fn replay(
                     sim.set_input(f.input, v)?;
                 }
             }
-            Ok(true)
+            Ok(Step::Go)
         },
     )?;
     Ok(Replayed { prefix, run })

@@ -309,21 +309,29 @@ pub fn run_to_dir(
     })
 }
 
+/// What a driver's `feed` says before a base step.
+pub enum Feed {
+    /// Take the step.
+    Go,
+    /// End the run here, after the last step taken, for this reason (a replay past
+    /// its record's end: [`StopReason::Time`]; a peer that ended: its reason).
+    End(StopReason),
+}
+
 /// Runs `sim` driven from outside and writes `dir/record` and `dir/summary.json`:
 /// before each base step, `feed` sets the inputs it wants to and says whether the
-/// run goes on (`Ok(false)` ends it, after the last step taken, as a completed run).
-/// The run also ends at the model's own stop or on an error.
+/// run goes on. The run also ends at the model's own stop or on an error.
 pub fn run_driven(
     _name: String,
     graph_file: &Path,
     dir: &Path,
     sim: &mut Simulation,
-    feed: &mut dyn FnMut(&mut Simulation) -> Result<bool, Error>,
+    feed: &mut dyn FnMut(&mut Simulation) -> Result<Feed, Error>,
 ) -> Result<RunResult, Error> {
     record_run(sim, graph_file, dir, &mut |sim, recorder| loop {
         match feed(sim) {
-            Ok(true) => {}
-            Ok(false) => return sim.end(StopReason::Time, None),
+            Ok(Feed::Go) => {}
+            Ok(Feed::End(reason)) => return sim.end(reason, None),
             Err(e) => return sim.end(StopReason::Error(e.to_string()), Some(e)),
         }
         match sim.update(recorder) {
@@ -351,6 +359,7 @@ fn record_run(sim: &mut Simulation, graph_file: &Path, dir: &Path, body: &mut Bo
     let kind = match outcome.reason {
         StopReason::Time => "time",
         StopReason::Signal(_) => "signal",
+        StopReason::Ended(_) => "ended",
         StopReason::Error(_) => "error",
     };
     let log = write_log(dir, &sim.take_log())?;

@@ -13,7 +13,9 @@ use crate::aero::{G, isa_density};
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 use shipland_framework::check;
-use shipland_framework::component::{Builder, Component, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3};
+use shipland_framework::component::{
+    Builder, Component, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
+};
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
@@ -182,6 +184,9 @@ struct AutopilotState {
     v_ref: Option<f64>,
     /// The controls written at the last output (the rate limits' anchor).
     last: Option<Controls>,
+    /// Times the link was declared lost, and ticks spent in lost-link mode.
+    lost_link_events: u64,
+    lost_link_ticks: u64,
 }
 
 /// Kind `autopilot`: Piccolo-like inner loops for the point-mass aircraft.
@@ -409,6 +414,8 @@ impl Kind for Autopilot {
                 mode: Mode::Trim,
                 last_seq: 0,
                 since_cmd_ticks: 0,
+                lost_link_events: 0,
+                lost_link_ticks: 0,
                 cmd: Commands {
                     turn_rate: 0.0,
                     climb_rate: 0.0,
@@ -570,6 +577,10 @@ impl Component for Autopilot {
         // The guidance from this tick on: the lost-link switch, then a new command.
         let s = &mut self.state;
         s.last = Some(c);
+        if e.mode == Mode::LostLink {
+            s.lost_link_events += u64::from(s.mode != Mode::LostLink);
+            s.lost_link_ticks += 1;
+        }
         s.mode = e.mode;
         s.cmd = e.cmd;
         s.airspeed_set = true;
@@ -620,6 +631,12 @@ impl Component for Autopilot {
         }
         s.since_cmd_ticks = s.since_cmd_ticks.saturating_add(1);
         Ok(())
+    }
+
+    /// How often and how long the link was lost, into `summary.json`.
+    fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
+        ctx.report("lost_link_events", self.state.lost_link_events);
+        ctx.report("lost_link_s", self.state.lost_link_ticks as f64 * self.dt);
     }
 
     shipland_framework::state_in_field!(state);

@@ -25,7 +25,7 @@ use shipland_framework::component::{
 };
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
-use shipland_framework::value::ValueType;
+use shipland_framework::value::{Value, ValueType};
 
 /// How segment 1 tracks a planned reference trajectory.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
@@ -97,8 +97,10 @@ struct FollowerState {
     uav: Option<TurnTracker>,
     /// The turn rates commanded, through the model of the autopilot's loop.
     turns: TurnRateModel,
-    /// The UAV's altitude filter, at the last step.
+    /// The UAV's altitude filter, at the instant of its latest measurement.
     altitude: Option<CvFilter>,
+    /// That instant [s] (the step's time when `baro_age` is 0).
+    altitude_at: f64,
     /// 0 before guiding, 1 segment 1, 2 the glideslope.
     segment: i64,
     /// Where segment 1's straight line starts, relative to the net's centre [m].
@@ -174,6 +176,8 @@ struct FollowerState {
 /// | in `gps_valid` | `bool` | `1` | any | no |
 /// | in `gps_measured_at` | `f64` | `s` | any | no |
 /// | in `baro_altitude` | `f64` | `m` | the block's (the UAV's `barometer`) | no |
+/// | in `baro_valid` (optional, true) | `bool` | `1` | any (false until the first telemetry arrives over a link) | no |
+/// | in `baro_age` (optional, 0) | `f64` | `s` | any (over a link: since the telemetry was sampled) | no |
 /// | in `reference` (optional, no plan) | message `ReferencePoint` | `1` | any | no |
 /// | out `turn_rate_cmd` | `f64` | `rad/s` | the block's | no (computed at the previous step) |
 /// | out `climb_rate_cmd` | `f64` | `m/s` | the block's | no |
@@ -238,6 +242,8 @@ struct Inputs {
     gps_valid: InputPort<bool>,
     gps_measured_at: InputPort<f64>,
     baro_altitude: InputPort<f64>,
+    baro_valid: InputPort<bool>,
+    baro_age: InputPort<f64>,
     reference: InputPort<Message>,
 }
 
@@ -298,6 +304,18 @@ impl Kind for PathFollower {
             gps_valid: b.input::<bool>("gps_valid", "1", "whether the UAV's receiver has a fix"),
             gps_measured_at: b.input::<f64>("gps_measured_at", "s", "instant of validity of the UAV's fix"),
             baro_altitude: b.input::<f64>("baro_altitude", "m", "the UAV's barometric altitude"),
+            baro_valid: b.optional_input::<bool>(
+                "baro_valid",
+                "1",
+                "baro_altitude holds a measurement (false: it is skipped)",
+                Value::Bool(true),
+            ),
+            baro_age: b.optional_input::<f64>(
+                "baro_age",
+                "s",
+                "how old baro_altitude is at this instant (0: measured now)",
+                Value::F64(0.0),
+            ),
             reference: b.optional_input_of::<Message>(
                 "reference",
                 ValueType::Message(reference::message_type()),
@@ -337,6 +355,7 @@ impl Kind for PathFollower {
                 uav: None,
                 turns: TurnRateModel::new(),
                 altitude: None,
+                altitude_at: 0.0,
                 segment: 0,
                 start_relative: None,
                 lateral_integral: 0.0,
@@ -378,17 +397,46 @@ impl PathFollower {
                 s.turns.forget_before(tr.t_s);
             }
         }
+        if !ctx.input(i.baro_valid) {
+            return Ok(());
+        }
         let h = ctx.input(i.baro_altitude);
         if !h.is_finite() {
             return Err(StepError(format!("baro_altitude is {h}: check the UAV's barometer")));
         }
-        let r = self.altitude_tuning.measurement_sigma_m * self.altitude_tuning.measurement_sigma_m;
+        let age = ctx.input(i.baro_age);
+        if !(age.is_finite() && age >= 0.0) {
+            return Err(StepError(format!(
+                "baro_age is {age} s: it must be a finite age, 0 or more (check what feeds it)"
+            )));
+        }
+        // A measurement `age` old is taken at its own instant, and the filter is
+        // propagated from there to each step's time when used (`guide`); with age 0
+        // that is this step, one period after the last.
+        let (r, q) = (
+            self.altitude_tuning.measurement_sigma_m * self.altitude_tuning.measurement_sigma_m,
+            self.altitude_tuning.accel_psd_m2_s3,
+        );
+        let t = ctx.time_s();
+        let at = t - age;
         match &mut s.altitude {
-            Some(f) => {
-                f.predict(self.dt, self.altitude_tuning.accel_psd_m2_s3);
+            Some(f) if age == 0.0 => {
+                f.predict(self.dt, q);
                 f.update(h, r);
+                s.altitude_at = t;
             }
-            None => s.altitude = Some(CvFilter::start(h, &self.altitude_tuning)),
+            // Over a link: only a newer measurement than the filter's (telemetry
+            // repeats what it holds between frames).
+            Some(f) if at > s.altitude_at + 1e-9 => {
+                f.predict(at - s.altitude_at, q);
+                f.update(h, r);
+                s.altitude_at = at;
+            }
+            Some(_) => {}
+            None => {
+                s.altitude = Some(CvFilter::start(h, &self.altitude_tuning));
+                s.altitude_at = at;
+            }
         }
         Ok(())
     }
@@ -460,7 +508,8 @@ impl PathFollower {
         };
         let (p_t, p0, v_net) = (Vector3::from(p_t), Vector3::from(p0), Vector3::from(v_net));
         let (ph, vh) = track.at(t, &self.state.turns);
-        let (uav_p, uav_v) = (ph.push(alt.x[0]), vh.push(alt.x[1]));
+        let alt = alt.at(t - self.state.altitude_at);
+        let (uav_p, uav_v) = (ph.push(alt[0]), vh.push(alt[1]));
         // Relative to the net: the stabilised net has no vertical velocity.
         let r = uav_p - p_t;
         let w = uav_v - v_net;

@@ -445,11 +445,8 @@ mod tests {
         let mut p = defaults();
         p.speed_m_s = -10.0;
         assert_eq!(theoretical_moments(&p).unwrap_err(), err("(speed_m_s: -10.0)"));
-        let e = err("(sea: (hs_m: 1.0))");
-        assert_eq!(
-            e,
-            "parameter `sea`: unexpected missing field named `t0_s` in `SeaParams`, found `(hs_m: 1.0)`"
-        );
+        // A nested struct sets the fields it names and keeps the defaults' others.
+        assert!(Harness::new(&r, "ship", "(sea: (hs_m: 1.0))", 100.0).is_ok());
         let e = err(
             "(net: (aft_of_cg_m: 45.0, deck_above_cg_m: 5.0, center_above_deck_m: 4.0, width_m: 6.0, height_m: 4.0, depth_m: 1.0))",
         );

@@ -206,6 +206,7 @@ pub fn run_one(c: &Campaign, registry: &Registry, prepared: &Prepared, index: us
         let (stop, reason) = match &out.reason {
             StopReason::Time => ("time", out.reason.to_string()),
             StopReason::Signal(_) => ("signal", out.reason.to_string()),
+            StopReason::Ended(_) => ("ended", out.reason.to_string()),
             StopReason::Error(e) => ("error", e.clone()),
         };
         let mut results = BTreeMap::new();

@@ -146,6 +146,8 @@ pub struct GraphDef {
     /// Exposed outputs: name → the inner output it shows.
     pub outputs: BTreeMap<String, Located<String>>,
     pub campaign: Option<CampaignSpec>,
+    /// How the experiment splits into two processes ([`super::split`]).
+    pub split: Option<super::file::SplitSpec>,
     /// Plugin libraries whose kinds the graph uses (see [`super::file::GraphFile::plugins`]).
     pub plugins: Vec<Located<String>>,
     /// The folder relative paths in this graph are resolved against.

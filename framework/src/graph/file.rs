@@ -73,6 +73,18 @@ pub struct GraphFile<'a> {
     /// bare names searched for (next to the program, and in `SHIPLAND_PLUGIN_PATH`).
     #[serde(default)]
     pub plugins: Vec<String>,
+    /// How the experiment splits into two processes (top-level graph only; see
+    /// [`super::split`]).
+    #[serde(default)]
+    pub split: Option<SplitSpec>,
+}
+
+/// The two sides of a split run: the components of the ground station (paths,
+/// `*` allowed); every other component is on the vehicles' side.
+#[derive(Debug, Deserialize, Clone, Default, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SplitSpec {
+    pub ground: Vec<String>,
 }
 
 #[derive(Debug, Deserialize, Clone, Default, PartialEq)]
@@ -275,6 +287,7 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
         inputs,
         outputs,
         campaign: file.campaign.clone(),
+        split: file.split.clone(),
         plugins: file
             .plugins
             .iter()

@@ -161,6 +161,8 @@ pub struct Flat {
     /// The top graph's exposed outputs.
     pub outputs: Vec<Exposed>,
     pub campaign: Option<CampaignSpec>,
+    /// How the experiment splits into two processes ([`super::split`]).
+    pub split: Option<super::file::SplitSpec>,
     pub sources: Sources,
     /// Where the top graph was written (a file, or "built in Rust").
     pub place: String,
@@ -335,6 +337,7 @@ pub fn flatten(def: &GraphDef, sources: Sources, opts: &FlattenOptions) -> Resul
         inputs,
         outputs,
         campaign: def.campaign.clone(),
+        split: def.split.clone(),
         sources: ctx.sources,
         place: def.place.clone(),
         plugins: ctx.loaded,
@@ -892,22 +895,65 @@ fn loc_or(sources: &Sources, origin: &Origin, fallback: &Loc) -> Loc {
     }
 }
 
-/// The overrides of one RON struct of parameters, each keeping its place.
+/// The overrides of one RON struct of parameters, each keeping its place. A value
+/// that is itself an anonymous struct, `vertical: (derivative_gain: 0.0)`, sets
+/// only the fields it names (as `vertical.derivative_gain` would); anything else,
+/// a named struct or enum variant such as `cut: Distance(25.0)`, a tuple, a list,
+/// replaces the whole value.
 fn overrides_of(sources: &Sources, src: &ParamSrc, fallback: &Loc) -> Result<Vec<Override>, Error> {
     let split = params::split(&src.text).map_err(|e| Error::Syntax {
         loc: loc_or(sources, &src.origin.shifted(e.offset), fallback),
         message: e.message,
     })?;
-    Ok(split
-        .entries
-        .iter()
-        .map(|e| Override {
-            key: vec![e.key.to_string()],
-            key_origin: src.origin.shifted(e.key_start),
-            value: e.value.to_string(),
-            origin: src.origin.shifted(e.value_start),
-        })
-        .collect())
+    let mut out = Vec::new();
+    for e in &split.entries {
+        nested_overrides(
+            src,
+            vec![e.key.to_string()],
+            e.key_start,
+            e.value,
+            e.value_start,
+            &mut out,
+        );
+    }
+    Ok(out)
+}
+
+/// One entry's overrides: the fields of an anonymous struct one by one, else itself.
+fn nested_overrides(
+    src: &ParamSrc,
+    key: Vec<String>,
+    key_start: usize,
+    value: &str,
+    value_start: usize,
+    out: &mut Vec<Override>,
+) {
+    if value.trim_start().starts_with('(')
+        && let Ok(inner) = params::split(value)
+        && inner.name.is_none()
+        && inner.open == '('
+        && !inner.entries.is_empty()
+    {
+        for e in &inner.entries {
+            let mut k = key.clone();
+            k.push(e.key.to_string());
+            nested_overrides(
+                src,
+                k,
+                value_start + e.key_start,
+                e.value,
+                value_start + e.value_start,
+                out,
+            );
+        }
+        return;
+    }
+    out.push(Override {
+        key,
+        key_origin: src.origin.shifted(key_start),
+        value: value.to_string(),
+        origin: src.origin.shifted(value_start),
+    });
 }
 
 /// A leaf: its merged parameters and the rate an override gave it (`rate_hz`).

@@ -4,7 +4,8 @@
 //! schema of a graph file; [`loader`] is where files come from; [`flatten`] turns a
 //! graph and its subgraphs into leaf components and connections; [`params`]
 //! assembles each leaf's parameter text; [`build`] instantiates the leaves, checks
-//! every connection and orders the tick.
+//! every connection and orders the tick; [`split`] cuts a graph into the two sides
+//! of a run in two processes.
 pub mod build;
 pub mod def;
 pub mod describe;
@@ -13,3 +14,4 @@ pub mod flatten;
 pub mod loader;
 pub mod params;
 pub mod source;
+pub mod split;
