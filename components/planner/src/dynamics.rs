@@ -1,0 +1,697 @@
+//! Inverse dynamics of one UAV's candidate path on N nodes (section II of the
+//! paper), and the speed along it both ways the paper gives.
+//!
+//! **Path.** x(τ), y(τ), z(τ) are quintics (eq. 2, plus any free coefficients ℵ)
+//! with, at τ = 0, the start position, x′ = t̂0 (the unit ground-track direction
+//! of the start: air velocity + wind) and x″ = κ0 n̂0 (n̂0 = ẑ × t̂0 normalised, the
+//! horizontal left normal; κ0 > 0 starts a left turn); at τf, the arrival point,
+//! x′ = t̂f (the arrival direction) and x″ = 0 (arriving straight). With |x′| = 1
+//! at both ends τ is close to the arc length, and τf to the path's length.
+//!
+//! **Speed.** The airspeed V(τ) is either a reference polynomial
+//! ([`SpeedLaw::Polynomial`]: V(0) = V0, V′(0) = 0, V(τf) = Vf, V′(τf) = the
+//! least the throttle floor allows (0 unless the arrival is steeper than the idle
+//! glide, see [`Model::arrival_rate`]), one free coefficient), or integrated from the throttle history
+//! ([`SpeedLaw::Throttle`]): with λ = dτ/dt,
+//!
+//! ```text
+//! V′(τ) = g (n_x − sin γ) / λ,   ν′(τ) = (δT − ν) / (t_δ λ),   t′(τ) = 1/λ     (eqs. 3, 4)
+//! ```
+//!
+//! T = T_max ν², D from the polar at the lift the path needs. Heun's rule for V and
+//! t, the exact exponential of the engine lag with the throttle held per sub-step
+//! (and the exact mean of T over it), two sub-steps per node interval, and steps
+//! of ≤ 0.05 s from the switching arc τT* through the throttle's ramp.
+//!
+//! **Ground speed in wind.** The path is in {U}; the aircraft flies relative to
+//! the air. With the constant wind W and the path direction t̂, the ground speed
+//! V_g that gives airspeed V solves |V_g t̂ − W| = V:
+//! V_g = t̂·W + √(V² − |W|² + (t̂·W)²). Then λ = V_g/|x′|, the ground velocity is
+//! λ x′, and, W being constant, the inertial acceleration a = λ λ′ x′ + λ² x″ is
+//! also the rate of the air velocity v_a = λ x′ − W.
+//!
+//! **Inverse dynamics** at each node, from v_a and a (conventions of
+//! components/CONVENTIONS.md: μ counter-clockwise from East, φ > 0 right wing down):
+//!
+//! ```text
+//! V = |v_a|,  γ = atan2(v_az, √(v_ax² + v_ay²)),  μ = atan2(v_ay, v_ax)
+//! V̇ = a·ê_V,  γ̇ = a·ê_γ / V,  μ̇ = a·ê_μ / (V cos γ)
+//! n_z cos φ = V γ̇ / g + cos γ,   n_z sin φ = −V μ̇ cos γ / g
+//! n_x = V̇ / g + sin γ,   T = m g n_x + D,   C_L = n_z m g / (q S)
+//! ```
+//!
+//! with ê_V, ê_γ = (−sin γ cos μ, −sin γ sin μ, cos γ), ê_μ = (−sin μ, cos μ, 0) the
+//! wind-axis unit vectors. For the polynomial law the throttle follows from the
+//! thrust by inverting the engine: ν = √(T/T_max) (signed, so that a negative thrust
+//! shows as δT < 0), δT = ν + t_δ ν̇.
+//!
+//! **Time.** t(τ) = ∫ |x′| / V_g dτ: Simpson's rule per node interval for the
+//! polynomial law (the paper's Δt_j = ‖x_{j+1} − x_j‖ / V_j is first order), the
+//! integration itself for the throttle law.
+
+use crate::plan::{Node, SpeedProfile};
+use crate::polynomial::{ReferenceBasis, ReferenceFunction};
+use crate::problem::{Problem, SpeedLaw, Vehicle};
+use shipland_aircraft::aero::{G, isa_density};
+use shipland_framework::math;
+
+type V3 = [f64; 3];
+
+fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: V3) -> f64 {
+    math::sqrt(dot(a, a))
+}
+fn scale(a: V3, s: f64) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// Bounds of the scaled search parameters (clamped; the excess is penalised).
+const TAU_F_RANGE: (f64, f64) = (0.1, 12.0);
+const KAPPA_RANGE: f64 = 3.0;
+const SPEED_FREE_RANGE: f64 = 3.0;
+const PATH_FREE_RANGE: f64 = 3.0;
+/// b4 of V(s) per unit of the scaled parameter: 16 × 10 m/s, so that one unit moves
+/// V at mid-path by 10 m/s (the homogeneous part s²(1 − s)² is 1/16 there).
+const SPEED_FREE_SCALE_MPS: f64 = 160.0;
+/// Largest sub-step through the throttle's switch and ramp, s.
+const RAMP_SUBSTEP_S: f64 = 0.05;
+
+/// One UAV's fixed data: its start and its arrival.
+#[derive(Clone, Debug)]
+pub(crate) struct Leg {
+    pub name: String,
+    pub start: V3,
+    /// Unit ground-track direction at the start.
+    pub tangent0: V3,
+    /// Horizontal left normal of `tangent0`.
+    pub left0: V3,
+    pub airspeed0: f64,
+    /// Shaft-speed fraction of the level trim at the start.
+    pub nu0: f64,
+    pub end: V3,
+    pub tangent_f: V3,
+    pub airspeed_f: f64,
+    /// dV/dτ at the arrival (the speed polynomial's end condition).
+    pub airspeed_rate_f: f64,
+    /// Straight-line distance, m (≥ 1): the scale of τf.
+    pub distance: f64,
+    /// Tightest turn at the start, g tan φmax / V0², 1/m: the scale of κ0.
+    pub kappa_ref: f64,
+    pub follow_on_m: f64,
+}
+
+/// The vehicle's numbers and the settings every leg shares.
+#[derive(Clone, Debug)]
+pub(crate) struct Model {
+    pub v: Vehicle,
+    pub wind: V3,
+    pub law: Law,
+    pub nodes: usize,
+    pub free: usize,
+    atmosphere: Atmosphere,
+    path_basis: ReferenceBasis,
+    speed_basis: ReferenceBasis,
+}
+
+/// The speed law with its defaults resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Law {
+    Polynomial,
+    Throttle { on: f64, off: f64 },
+}
+
+/// What flying one candidate gives.
+#[derive(Clone, Debug)]
+pub(crate) struct Flown {
+    pub nodes: Vec<Node>,
+    pub path: [ReferenceFunction; 3],
+    pub speed: SpeedProfile,
+    /// Physical parameters (τf, κ0, third, free…).
+    pub parameters: Vec<f64>,
+    /// Σ (scaled parameter beyond its range)².
+    pub domain_excess: f64,
+    /// Worst shortfall of the ground-speed discriminant (the wind's), m/s (0 if none).
+    pub ground_speed_excess: f64,
+    pub length_m: f64,
+    pub fuel_kg: f64,
+}
+
+impl Flown {
+    /// Arrival time, s.
+    pub fn arrival_s(&self) -> f64 {
+        self.nodes.last().map_or(0.0, |n| n.time_s)
+    }
+}
+
+/// Kinematics at one τ.
+struct Kin {
+    lambda: f64,
+    ground_velocity: V3,
+    accel: V3,
+    /// Shortfall of the ground-speed discriminant, m/s.
+    trouble: f64,
+}
+
+/// The rate of the airspeed, per unit of τ or per second.
+#[derive(Clone, Copy)]
+enum Rate {
+    PerTau(f64),
+    PerTime(f64),
+}
+
+/// Forces and angles from the air velocity and the acceleration.
+#[derive(Clone, Copy)]
+struct Inverse {
+    airspeed: f64,
+    gamma: f64,
+    mu: f64,
+    vdot: f64,
+    phi: f64,
+    n_z: f64,
+    n_x: f64,
+    cl: f64,
+    drag: f64,
+}
+
+impl Model {
+    pub fn new(p: &Problem) -> Result<Self, crate::PlanError> {
+        let law = match p.speed_law {
+            SpeedLaw::Polynomial => Law::Polynomial,
+            SpeedLaw::Throttle { on, off } => Law::Throttle {
+                on: on.unwrap_or(p.vehicle.delta_t_max),
+                off: off.unwrap_or(p.vehicle.delta_t_min),
+            },
+        };
+        Ok(Self {
+            v: p.vehicle.clone(),
+            wind: p.wind_mps,
+            law,
+            nodes: p.nodes,
+            free: p.free_coefficients,
+            atmosphere: Atmosphere::new(0.5 * (p.altitude_floor_m + p.altitude_ceiling_m)),
+            path_basis: ReferenceBasis::new(2, 2, p.free_coefficients)?,
+            speed_basis: ReferenceBasis::new(1, 1, 1)?,
+        })
+    }
+
+    /// `x` clamped to the search box (what [`Model::fly`] flies).
+    pub fn clamp_scaled(&self, x: &[f64]) -> Vec<f64> {
+        let third = match self.law {
+            Law::Throttle { .. } => (0.0, 1.0),
+            Law::Polynomial => (-SPEED_FREE_RANGE, SPEED_FREE_RANGE),
+        };
+        x.iter()
+            .enumerate()
+            .map(|(k, &v)| match k {
+                0 => v.clamp(TAU_F_RANGE.0, TAU_F_RANGE.1),
+                1 => v.clamp(-KAPPA_RANGE, KAPPA_RANGE),
+                2 => v.clamp(third.0, third.1),
+                _ => v.clamp(-PATH_FREE_RANGE, PATH_FREE_RANGE),
+            })
+            .collect()
+    }
+
+    /// Search parameters per UAV.
+    pub fn parameters_per_uav(&self) -> usize {
+        3 + 3 * self.free
+    }
+
+    /// The level-flight drag at airspeed `v`, height `z`.
+    pub fn level_drag(&self, v: f64, z: f64) -> f64 {
+        let qs = 0.5 * self.atmosphere.density(z) * v * v * self.v.wing_area_m2;
+        let cl = self.v.mass_kg * G / qs;
+        qs * (self.v.cd0 + self.v.k_induced * cl * cl)
+    }
+
+    /// dV/dτ the speed polynomial arrives with: 0, unless even the throttle
+    /// `delta_t_floor` (held, steady) leaves the aircraft accelerating in straight
+    /// flight along `tangent_f` at airspeed `va` (a glideslope steeper than the idle
+    /// glide: 6° is, for the Silver Fox at 20 m/s, whose idle glide is 4.5°); then
+    /// that acceleration, so that the arrival does not ask for negative thrust.
+    pub fn arrival_rate(&self, tangent_f: V3, va: f64, z: f64, delta_t_floor: f64) -> f64 {
+        let (vg, _, _, _) = self.ground_speed(tangent_f, va);
+        let v_air = sub(scale(tangent_f, vg), self.wind);
+        let sin_gamma = v_air[2] / va;
+        let cos_gamma = math::sqrt((1.0 - sin_gamma * sin_gamma).max(0.0));
+        let qs = 0.5 * self.atmosphere.density(z) * va * va * self.v.wing_area_m2;
+        let cl = cos_gamma * self.v.mass_kg * G / qs;
+        let drag = qs * (self.v.cd0 + self.v.k_induced * cl * cl);
+        let thrust = self.v.thrust_max_n * delta_t_floor * delta_t_floor;
+        let vdot = (thrust - drag) / self.v.mass_kg - G * sin_gamma;
+        // |x′(τf)| = 1, so λ = V_g there and dV/dτ = V̇ / V_g.
+        vdot.max(0.0) / vg
+    }
+
+    /// The ground speed giving airspeed `va` along unit direction `t`, and the
+    /// discriminant's shortfall.
+    fn ground_speed(&self, t: V3, va: f64) -> (f64, f64, f64, f64) {
+        let c = dot(t, self.wind);
+        let disc = va * va - dot(self.wind, self.wind) + c * c;
+        let floor = 0.1 * va;
+        let (s, trouble) = if disc < floor * floor {
+            (floor, floor - math::sqrt(disc.max(0.0)))
+        } else {
+            (math::sqrt(disc), 0.0)
+        };
+        let vg = c + s;
+        if vg < 1.0 {
+            (1.0, c, s, trouble + (1.0 - vg))
+        } else {
+            (vg, c, s, trouble)
+        }
+    }
+
+    /// Kinematics at a point of the path with derivatives `p1`, `p2`, airspeed `va`
+    /// and its rate.
+    fn kinematics(&self, p1: V3, p2: V3, va: f64, rate: Rate) -> Kin {
+        let sp = norm(p1);
+        let t = scale(p1, 1.0 / sp);
+        let (vg, c, s, trouble) = self.ground_speed(t, va);
+        let dva = match rate {
+            Rate::PerTau(r) => r,
+            Rate::PerTime(r) => r * sp / vg,
+        };
+        let tp2 = dot(t, p2);
+        let t_rate = scale(sub(p2, scale(t, tp2)), 1.0 / sp);
+        let c_rate = dot(t_rate, self.wind);
+        let vg_rate = c_rate + (va * dva + c * c_rate) / s;
+        let lambda = vg / sp;
+        let lambda_rate = vg_rate / sp - vg * tp2 / (sp * sp);
+        let k1 = lambda * lambda_rate;
+        let k2 = lambda * lambda;
+        Kin {
+            lambda,
+            ground_velocity: scale(p1, lambda),
+            accel: [
+                k1 * p1[0] + k2 * p2[0],
+                k1 * p1[1] + k2 * p2[1],
+                k1 * p1[2] + k2 * p2[2],
+            ],
+            trouble,
+        }
+    }
+
+    /// The wind-axis quantities shared by [`Model::inverse`] and the throttle
+    /// law's integration: (V, sin γ, cos γ, sin μ, cos μ, V̇, n_z cos φ, n_z sin φ).
+    #[inline]
+    fn wind_axes(&self, ground_velocity: V3, accel: V3) -> [f64; 8] {
+        let va = sub(ground_velocity, self.wind);
+        let horizontal = math::sqrt(va[0] * va[0] + va[1] * va[1]);
+        let v = math::sqrt(horizontal * horizontal + va[2] * va[2]);
+        let (sg, cg) = (va[2] / v, horizontal / v);
+        let (sm, cm) = if horizontal > 0.0 {
+            (va[1] / horizontal, va[0] / horizontal)
+        } else {
+            (0.0, 1.0)
+        };
+        let vdot = dot(accel, va) / v;
+        let gamma_rate = dot(accel, [-sg * cm, -sg * sm, cg]) / v;
+        let mu_rate_cos_gamma = dot(accel, [-sm, cm, 0.0]) / v;
+        [
+            v,
+            sg,
+            cg,
+            sm,
+            cm,
+            vdot,
+            v * gamma_rate / G + cg,
+            -v * mu_rate_cos_gamma / G,
+        ]
+    }
+
+    /// Drag and sin γ (for the throttle law's V̇).
+    #[inline]
+    fn drag_and_sin_gamma(&self, ground_velocity: V3, accel: V3, z: f64) -> (f64, f64) {
+        let [v, sg, _, _, _, _, nz_cos, nz_sin] = self.wind_axes(ground_velocity, accel);
+        let n_z = math::sqrt(nz_cos * nz_cos + nz_sin * nz_sin);
+        let qs = 0.5 * self.atmosphere.density(z) * v * v * self.v.wing_area_m2;
+        let cl = n_z * self.v.mass_kg * G / qs;
+        (qs * (self.v.cd0 + self.v.k_induced * cl * cl), sg)
+    }
+
+    /// Inverse dynamics from the ground velocity and the acceleration at height `z`.
+    fn inverse(&self, ground_velocity: V3, accel: V3, z: f64) -> Inverse {
+        let [v, sg, cg, sm, cm, vdot, nz_cos, nz_sin] = self.wind_axes(ground_velocity, accel);
+        let n_z = math::sqrt(nz_cos * nz_cos + nz_sin * nz_sin);
+        let qs = 0.5 * self.atmosphere.density(z) * v * v * self.v.wing_area_m2;
+        let cl = n_z * self.v.mass_kg * G / qs;
+        Inverse {
+            airspeed: v,
+            gamma: math::atan2(sg, cg),
+            mu: math::atan2(sm, cm),
+            vdot,
+            phi: math::atan2(nz_sin, nz_cos),
+            n_z,
+            n_x: vdot / G + sg,
+            cl,
+            drag: qs * (self.v.cd0 + self.v.k_induced * cl * cl),
+        }
+    }
+
+    /// Flies the candidate `x` (scaled parameters of one UAV) along `leg`.
+    pub fn fly(&self, leg: &Leg, x: &[f64]) -> Flown {
+        let mut excess = 0.0;
+        let mut clamp = |v: f64, lo: f64, hi: f64| {
+            let c = v.clamp(lo, hi);
+            excess += (v - c) * (v - c);
+            c
+        };
+        let tau_f = leg.distance * clamp(x[0], TAU_F_RANGE.0, TAU_F_RANGE.1);
+        let kappa0 = leg.kappa_ref * clamp(x[1], -KAPPA_RANGE, KAPPA_RANGE);
+        let third = match self.law {
+            Law::Throttle { .. } => clamp(x[2], 0.0, 1.0) * tau_f,
+            Law::Polynomial => SPEED_FREE_SCALE_MPS * clamp(x[2], -SPEED_FREE_RANGE, SPEED_FREE_RANGE),
+        };
+        let free: Vec<f64> = x[3..]
+            .iter()
+            .map(|&v| leg.distance * clamp(v, -PATH_FREE_RANGE, PATH_FREE_RANGE))
+            .collect();
+        let mut parameters = vec![tau_f, kappa0, third];
+        parameters.extend_from_slice(&free);
+        let path: [ReferenceFunction; 3] = std::array::from_fn(|i| {
+            let start = [leg.start[i], leg.tangent0[i], kappa0 * leg.left0[i]];
+            let end = [leg.end[i], leg.tangent_f[i], 0.0];
+            // The basis was built for (2, 2, free) and τf > 0 here, so the fit
+            // cannot fail.
+            self.path_basis
+                .fit(&start, &end, tau_f, &free[i * self.free..(i + 1) * self.free])
+                .expect("path basis matches its conditions")
+        });
+        let mut flown = match self.law {
+            Law::Polynomial => self.fly_polynomial(leg, path, tau_f, third),
+            Law::Throttle { on, off } => self.fly_throttle(leg, path, tau_f, third, on, off),
+        };
+        flown.domain_excess = excess;
+        flown.parameters = parameters;
+        flown
+    }
+
+    fn eval_path(path: &[ReferenceFunction; 3], tau: f64) -> (V3, V3, V3) {
+        let [x, y, z] = [path[0].eval2(tau), path[1].eval2(tau), path[2].eval2(tau)];
+        ([x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]])
+    }
+
+    fn eval_tangent(path: &[ReferenceFunction; 3], tau: f64) -> V3 {
+        [path[0].eval1(tau)[1], path[1].eval1(tau)[1], path[2].eval1(tau)[1]]
+    }
+
+    fn node(&self, tau: f64, time: f64, p: V3, kin: &Kin, inv: &Inverse, thrust: f64, delta_t: f64) -> Node {
+        Node {
+            tau_m: tau,
+            time_s: time,
+            position_m: p,
+            velocity_mps: kin.ground_velocity,
+            airspeed_mps: inv.airspeed,
+            airspeed_rate_mps2: inv.vdot,
+            gamma_rad: inv.gamma,
+            mu_rad: inv.mu,
+            phi_rad: inv.phi,
+            n_z: inv.n_z,
+            n_x: inv.n_x,
+            thrust_n: thrust,
+            delta_t,
+            lift_coefficient: inv.cl,
+        }
+    }
+
+    fn fly_polynomial(&self, leg: &Leg, path: [ReferenceFunction; 3], tau_f: f64, b4: f64) -> Flown {
+        let speed = self
+            .speed_basis
+            .fit(
+                &[leg.airspeed0, 0.0],
+                &[leg.airspeed_f, leg.airspeed_rate_f],
+                tau_f,
+                &[b4],
+            )
+            .expect("speed basis matches its conditions");
+        let n = self.nodes;
+        let dtau = tau_f / (n - 1) as f64;
+        let mut nodes = Vec::with_capacity(n);
+        let mut nus = Vec::with_capacity(n);
+        let mut trouble: f64 = 0.0;
+        let mut time = 0.0;
+        let mut length = 0.0;
+        let mut prev_rate = 0.0;
+        let mut prev_speed = 0.0;
+        for j in 0..n {
+            let tau = if j + 1 == n { tau_f } else { j as f64 * dtau };
+            let (p, p1, p2) = Self::eval_path(&path, tau);
+            let v = speed.eval2(tau);
+            let kin = self.kinematics(p1, p2, v[0], Rate::PerTau(v[1]));
+            trouble = trouble.max(kin.trouble);
+            let sp = norm(p1);
+            if j > 0 {
+                // Simpson on dt/dτ = |x′|/V_g and on ds/dτ = |x′|.
+                let mid = tau - 0.5 * dtau;
+                let m1 = Self::eval_tangent(&path, mid);
+                let vm = speed.eval1(mid)[0];
+                let msp = norm(m1);
+                let (vg_mid, _, _, t_mid) = self.ground_speed(scale(m1, 1.0 / msp), vm);
+                trouble = trouble.max(t_mid);
+                let rate = 1.0 / kin.lambda;
+                time += dtau / 6.0 * (prev_rate + 4.0 * msp / vg_mid + rate);
+                length += dtau / 6.0 * (prev_speed + 4.0 * msp + sp);
+            }
+            prev_rate = 1.0 / kin.lambda;
+            prev_speed = sp;
+            let inv = self.inverse(kin.ground_velocity, kin.accel, p[2]);
+            let thrust = self.v.mass_kg * G * inv.n_x + inv.drag;
+            nus.push(thrust.signum() * math::sqrt(thrust.abs() / self.v.thrust_max_n));
+            nodes.push(self.node(tau, time, p, &kin, &inv, thrust, 0.0));
+        }
+        // δT = ν + t_δ ν̇, ν̇ by differences in time (central inside, one-sided at the ends).
+        let mut fuel = 0.0;
+        for j in 0..n {
+            let (a, b) = (j.saturating_sub(1), (j + 1).min(n - 1));
+            let dt = nodes[b].time_s - nodes[a].time_s;
+            let nu_rate = if dt > 0.0 { (nus[b] - nus[a]) / dt } else { 0.0 };
+            nodes[j].delta_t = nus[j] + self.v.t_delta_s * nu_rate;
+            if j > 0 {
+                let f = |nu: f64| self.v.fuel_flow_max_kg_s * (nu.max(0.0)).powi(3);
+                fuel += 0.5 * (f(nus[j - 1]) + f(nus[j])) * (nodes[j].time_s - nodes[j - 1].time_s);
+            }
+        }
+        Flown {
+            nodes,
+            path,
+            speed: SpeedProfile::Polynomial {
+                coefficients: speed.coefficients(),
+            },
+            parameters: Vec::new(),
+            domain_excess: 0.0,
+            ground_speed_excess: trouble,
+            length_m: length,
+            fuel_kg: fuel,
+        }
+    }
+
+    /// The throttle commanded at time `t` after a switch at `t_switch`.
+    fn throttle_at(&self, t: f64, t_switch: Option<f64>, on: f64, off: f64) -> f64 {
+        match t_switch {
+            None => on,
+            Some(ts) => {
+                let moved = self.v.delta_t_rate_max_per_s * (t - ts).max(0.0);
+                if off < on {
+                    (on - moved).max(off)
+                } else {
+                    (on + moved).min(off)
+                }
+            }
+        }
+    }
+
+    /// λ, drag, sin γ and the ground-speed shortfall at a point of the path with
+    /// airspeed `va`, its rate taken as `vdot_guess` (only the wind's part of the
+    /// tangential acceleration normal to v_a depends on it; none in still air).
+    fn throttle_stage(&self, p: V3, p1: V3, p2: V3, va: f64, vdot_guess: f64) -> (f64, f64, f64, f64) {
+        let kin = self.kinematics(p1, p2, va, Rate::PerTime(vdot_guess));
+        let (drag, sg) = self.drag_and_sin_gamma(kin.ground_velocity, kin.accel, p[2]);
+        (kin.lambda, drag, sg, kin.trouble)
+    }
+
+    fn fly_throttle(
+        &self,
+        leg: &Leg,
+        path: [ReferenceFunction; 3],
+        tau_f: f64,
+        tau_switch: f64,
+        on: f64,
+        off: f64,
+    ) -> Flown {
+        let n = self.nodes;
+        let dtau = tau_f / (n - 1) as f64;
+        let t_delta = self.v.t_delta_s;
+        let ramp_s = (on - off).abs() / self.v.delta_t_rate_max_per_s;
+        let mass = self.v.mass_kg;
+        let (mut va, mut nu, mut time, mut vdot) = (leg.airspeed0, leg.nu0, 0.0, 0.0);
+        let mut t_switch: Option<f64> = if tau_switch <= 0.0 { Some(0.0) } else { None };
+        let mut nodes = Vec::with_capacity(n);
+        let mut trouble: f64 = 0.0;
+        let (mut length, mut fuel) = (0.0, 0.0);
+        let mut tau = 0.0;
+        for j in 0..n {
+            let tau_node = if j + 1 == n { tau_f } else { j as f64 * dtau };
+            // Integrate from `tau` to `tau_node`, split at the switch.
+            while tau < tau_node {
+                let seg_end = if t_switch.is_none() && tau_switch > tau && tau_switch < tau_node {
+                    tau_switch
+                } else {
+                    tau_node
+                };
+                let p1 = Self::eval_tangent(&path, tau);
+                let (vg, _, _, _) = self.ground_speed(scale(p1, 1.0 / norm(p1)), va);
+                let dt_est = (seg_end - tau) * norm(p1) / vg;
+                let in_ramp = t_switch.is_some_and(|ts| time < ts + ramp_s + 3.0 * t_delta);
+                let steps = if in_ramp {
+                    ((dt_est / RAMP_SUBSTEP_S).ceil() as usize).clamp(2, 200)
+                } else {
+                    2
+                };
+                let h = (seg_end - tau) / steps as f64;
+                for _ in 0..steps {
+                    let (p, p1, p2) = Self::eval_path(&path, tau);
+                    let (l1, d1, sg1, tr1) = self.throttle_stage(p, p1, p2, va, vdot);
+                    let dt1 = h / l1;
+                    let cmd = self.throttle_at(time + 0.5 * dt1, t_switch, on, off);
+                    // The exact mean thrust over the step, the throttle held at `cmd`.
+                    let thrust_mean = self.v.thrust_max_n * mean_square(nu, cmd, dt1 / t_delta);
+                    let vd1 = (thrust_mean - d1) / mass - G * sg1;
+                    let (q, q1, q2) = Self::eval_path(&path, tau + h);
+                    let vp = va + h * vd1 / l1;
+                    let (l2, d2, sg2, tr2) = self.throttle_stage(q, q1, q2, vp, vd1);
+                    let vd2 = (thrust_mean - d2) / mass - G * sg2;
+                    trouble = trouble.max(tr1).max(tr2);
+                    let dt = 0.5 * h * (1.0 / l1 + 1.0 / l2);
+                    va += 0.5 * h * (vd1 / l1 + vd2 / l2);
+                    vdot = vd2;
+                    let nu_new = cmd + (nu - cmd) * math::exp(-dt / t_delta);
+                    let nu_mid = 0.5 * (nu + nu_new);
+                    fuel += self.v.fuel_flow_max_kg_s * nu_mid.max(0.0).powi(3) * dt;
+                    length += 0.5 * h * (norm(p1) + norm(q1));
+                    nu = nu_new;
+                    time += dt;
+                    tau += h;
+                }
+                if seg_end == tau_switch && t_switch.is_none() {
+                    t_switch = Some(time);
+                }
+                tau = seg_end;
+            }
+            let (p, p1, p2) = Self::eval_path(&path, tau_node);
+            let thrust = self.v.thrust_max_n * nu * nu;
+            let (_, drag, sg, _) = self.throttle_stage(p, p1, p2, va, vdot);
+            vdot = (thrust - drag) / mass - G * sg;
+            let kin = self.kinematics(p1, p2, va, Rate::PerTime(vdot));
+            trouble = trouble.max(kin.trouble);
+            let inv = self.inverse(kin.ground_velocity, kin.accel, p[2]);
+            let cmd = self.throttle_at(time, t_switch, on, off);
+            nodes.push(self.node(tau_node, time, p, &kin, &inv, thrust, cmd));
+        }
+        Flown {
+            nodes,
+            path,
+            speed: SpeedProfile::Throttle {
+                switch_tau_m: tau_switch,
+                switch_time_s: t_switch.unwrap_or(time),
+                on,
+                off,
+                ramp_rate_per_s: self.v.delta_t_rate_max_per_s,
+                initial_shaft_fraction: leg.nu0,
+            },
+            parameters: Vec::new(),
+            domain_excess: 0.0,
+            ground_speed_excess: trouble,
+            length_m: length,
+            fuel_kg: fuel,
+        }
+    }
+}
+
+/// The ISA troposphere of [`shipland_aircraft::aero::isa_density`], ρ = ρ0 θ^n with
+/// θ = 1 − L h / T0 and n = g/(R L) − 1, evaluated by its Taylor series to u⁴ around a
+/// centre height (u = θ/θ_c − 1, |u| < 0.01, i.e. within ±440 m of the centre; the
+/// truncation is < 1e-11 relative), which is 10× cheaper than the power; farther
+/// away, the power itself.
+#[derive(Clone, Copy, Debug)]
+struct Atmosphere {
+    centre_m: f64,
+    rho_c: f64,
+    theta_c: f64,
+    c: [f64; 4],
+}
+
+const ISA_T0_K: f64 = 288.15;
+const ISA_LAPSE_K_M: f64 = 0.0065;
+const ISA_R_J_KG_K: f64 = 287.052_87;
+
+impl Atmosphere {
+    fn new(centre_m: f64) -> Self {
+        let n = G / (ISA_R_J_KG_K * ISA_LAPSE_K_M) - 1.0;
+        let centre_m = centre_m.clamp(-1_000.0, 11_000.0);
+        Self {
+            centre_m,
+            rho_c: isa_density(centre_m),
+            theta_c: 1.0 - ISA_LAPSE_K_M * centre_m / ISA_T0_K,
+            c: [
+                n,
+                n * (n - 1.0) / 2.0,
+                n * (n - 1.0) * (n - 2.0) / 6.0,
+                n * (n - 1.0) * (n - 2.0) * (n - 3.0) / 24.0,
+            ],
+        }
+    }
+
+    #[inline]
+    fn density(&self, h: f64) -> f64 {
+        let u = -ISA_LAPSE_K_M * (h - self.centre_m) / (ISA_T0_K * self.theta_c);
+        if u.abs() >= 0.01 {
+            return isa_density(h);
+        }
+        self.rho_c * (1.0 + u * (self.c[0] + u * (self.c[1] + u * (self.c[2] + u * self.c[3]))))
+    }
+}
+
+/// Mean of ν² over a step of r = Δt/t_δ with ν(s) = d + (ν0 − d) e^(−s/t_δ).
+fn mean_square(nu0: f64, d: f64, r: f64) -> f64 {
+    let e = nu0 - d;
+    if r < 1e-9 {
+        return nu0 * nu0;
+    }
+    let f1 = -math::expm1(-r) / r;
+    let f2 = -math::expm1(-2.0 * r) / (2.0 * r);
+    d * d + 2.0 * d * e * f1 + e * e * f2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_series_atmosphere_is_the_isa() {
+        let a = Atmosphere::new(150.0);
+        for h in [-200.0, 0.0, 37.5, 150.0, 420.0, 589.0, 600.0, 2_000.0] {
+            let (got, want) = (a.density(h), isa_density(h));
+            assert!((got / want - 1.0).abs() < 1e-11, "{h} m: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn mean_square_matches_quadrature() {
+        let (nu0, d, r) = (0.4, 1.0, 2.5);
+        let n = 100_000;
+        let q: f64 = (0..n)
+            .map(|i| {
+                let s = (i as f64 + 0.5) / n as f64 * r;
+                let nu = d + (nu0 - d) * (-s).exp();
+                nu * nu
+            })
+            .sum::<f64>()
+            / n as f64;
+        assert!((mean_square(nu0, d, r) - q).abs() < 1e-9);
+    }
+}
