@@ -217,7 +217,7 @@ impl Limits {
 
     /// Samples every constraint of one UAV's flight.
     pub fn check_uav(&self, f: &Flown, who: Who, t: &mut Tally) {
-        let nodes = &f.nodes;
+        let nodes = &f.samples;
         for n in nodes {
             let time = n.time_s;
             t.sample(Constraint::LoadFactor, n.n_z, &self.n_z, who, time);

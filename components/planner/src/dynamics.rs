@@ -20,7 +20,7 @@
 //!
 //! T = T_max ν², D from the polar at the lift the path needs. Heun's rule for V and
 //! t, the exact exponential of the engine lag with the throttle held per sub-step
-//! (and the exact mean of T over it), two sub-steps per node interval, and steps
+//! (and the exact mean of T over it), one sub-step per half node interval, and steps
 //! of ≤ 0.05 s from the switching arc τT* through the throttle's ramp.
 //!
 //! **Ground speed in wind.** The path is in {U}; the aircraft flies relative to
@@ -45,7 +45,11 @@
 //! thrust by inverting the engine: ν = √(T/T_max) (signed, so that a negative thrust
 //! shows as δT < 0), δT = ν + t_δ ν̇.
 //!
-//! **Time.** t(τ) = ∫ |x′| / V_g dτ: Simpson's rule per node interval for the
+//! **Samples.** Everything is evaluated at the N nodes and at the N − 1 midpoints
+//! between them; the constraints are checked at all 2N − 1 (a peak between two
+//! nodes is then seen), the plan lists the nodes.
+//!
+//! **Time.** t(τ) = ∫ |x′| / V_g dτ: Simpson's rule per sample interval for the
 //! polynomial law (the paper's Δt_j = ‖x_{j+1} − x_j‖ / V_j is first order), the
 //! integration itself for the throttle law.
 
@@ -128,7 +132,9 @@ pub(crate) enum Law {
 /// What flying one candidate gives.
 #[derive(Clone, Debug)]
 pub(crate) struct Flown {
-    pub nodes: Vec<Node>,
+    /// The 2N − 1 samples: the N nodes (even indices) and the midpoints between them
+    /// (odd), where the constraints are checked too.
+    pub samples: Vec<Node>,
     pub path: [ReferenceFunction; 3],
     pub speed: SpeedProfile,
     /// Physical parameters (τf, κ0, third, free…).
@@ -142,9 +148,14 @@ pub(crate) struct Flown {
 }
 
 impl Flown {
+    /// The N nodes.
+    pub fn nodes(&self) -> impl Iterator<Item = &Node> {
+        self.samples.iter().step_by(2)
+    }
+
     /// Arrival time, s.
     pub fn arrival_s(&self) -> f64 {
-        self.nodes.last().map_or(0.0, |n| n.time_s)
+        self.samples.last().map_or(0.0, |n| n.time_s)
     }
 }
 
@@ -429,7 +440,8 @@ impl Model {
                 &[b4],
             )
             .expect("speed basis matches its conditions");
-        let n = self.nodes;
+        // Samples: the nodes and the midpoints between them.
+        let n = 2 * self.nodes - 1;
         let dtau = tau_f / (n - 1) as f64;
         let mut nodes = Vec::with_capacity(n);
         let mut nus = Vec::with_capacity(n);
@@ -477,7 +489,7 @@ impl Model {
             }
         }
         Flown {
-            nodes,
+            samples: nodes,
             path,
             speed: SpeedProfile::Polynomial {
                 coefficients: speed.coefficients(),
@@ -523,7 +535,8 @@ impl Model {
         on: f64,
         off: f64,
     ) -> Flown {
-        let n = self.nodes;
+        // Samples: the nodes and the midpoints between them.
+        let n = 2 * self.nodes - 1;
         let dtau = tau_f / (n - 1) as f64;
         let t_delta = self.v.t_delta_s;
         let ramp_s = (on - off).abs() / self.v.delta_t_rate_max_per_s;
@@ -593,7 +606,7 @@ impl Model {
             nodes.push(self.node(tau_node, time, p, &kin, &inv, thrust, cmd));
         }
         Flown {
-            nodes,
+            samples: nodes,
             path,
             speed: SpeedProfile::Throttle {
                 switch_tau_m: tau_switch,

@@ -309,7 +309,7 @@ impl<'p> Planner<'p> {
         let tracks: Vec<Option<Track<'_>>> = flown
             .iter()
             .enumerate()
-            .map(|(i, f)| f.map(|f| Track::new(&f.nodes, self.legs[i].tangent_f, self.legs[i].follow_on_m)))
+            .map(|(i, f)| f.map(|f| Track::new(&f.samples, self.legs[i].tangent_f, self.legs[i].follow_on_m)))
             .collect();
         for a in 0..tracks.len() {
             for b in a + 1..tracks.len() {
@@ -461,7 +461,7 @@ impl<'p> Planner<'p> {
             .enumerate()
             .map(|(i, f)| {
                 let slot = self.order.iter().position(|&o| o == i).unwrap_or(0);
-                let last = f.nodes[f.nodes.len() - 1];
+                let last = f.samples[f.samples.len() - 1];
                 UavPlan {
                     name: self.legs[i].name.clone(),
                     landing_slot: slot,
@@ -477,7 +477,7 @@ impl<'p> Planner<'p> {
                     follow_on_direction: self.legs[i].tangent_f,
                     follow_on_speed_mps: math::sqrt(last.velocity_mps.iter().map(|v| v * v).sum()),
                     follow_on_m: self.legs[i].follow_on_m,
-                    nodes: f.nodes,
+                    nodes: f.nodes().copied().collect(),
                 }
             })
             .collect();

@@ -281,7 +281,8 @@ pub struct Problem {
     /// The search.
     #[serde(default)]
     pub solver: Solver,
-    /// Nodes N of the inverse dynamics, equally spaced in τ (≥ 5).
+    /// Nodes N of the inverse dynamics, equally spaced in τ (≥ 5). The constraints
+    /// are checked at the nodes and at the midpoints between them.
     #[serde(default = "default_nodes")]
     pub nodes: usize,
     /// Free coefficients ℵ per coordinate beyond the quintic (degree 5 + this), each
@@ -302,7 +303,7 @@ pub struct Problem {
 }
 
 fn default_nodes() -> usize {
-    40
+    30
 }
 fn default_margin() -> f64 {
     0.03

@@ -1,0 +1,184 @@
+//! Each plan the planner calls feasible passes the independent dense check
+//! (tests/common): every limit at 10× the nodes, separation on a 0.1 s grid, the
+//! boundary conditions and the slots. And a problem that cannot be met says which
+//! constraint, by how much.
+
+mod common;
+
+use shipland_planner::{Arrival, Constraint, Direction, LandingOrder, Method, Problem, SpeedLaw, UavStart, solve};
+use std::collections::BTreeMap;
+
+fn assert_holds(problem: &Problem, what: &str) -> shipland_planner::Plan {
+    let plan = solve(problem).unwrap();
+    assert!(plan.feasible, "{what}: the planner reports {:#?}", plan.violations);
+    let bad = common::check(problem, &plan);
+    assert!(bad.is_empty(), "{what}: the dense check finds\n{}", bad.join("\n"));
+    plan
+}
+
+fn one(problem: &mut Problem, start: UavStart) {
+    problem.uavs = vec![start];
+}
+
+#[test]
+fn one_uav_from_behind() {
+    for method in [Method::NelderMead, Method::HookeJeeves] {
+        let mut p = common::formation();
+        p.uavs.truncate(1);
+        p.solver.method = method;
+        let plan = assert_holds(&p, &format!("{method:?}"));
+        // 3 km at a ship-relative 15–25 m/s: between two and three minutes.
+        let t = plan.uavs[0].arrival_time_s;
+        assert!((110.0..200.0).contains(&t), "{t}");
+    }
+}
+
+/// The speed from the throttle history (full, then idle at τT*: the paper's
+/// on/off law), calm air, a still target: 500 m behind the glideslope top at its
+/// height, slow (18 m/s, as after a wave-off). Full throttle adds 3 m/s² and idle
+/// takes 0.9 m/s² away, so on a longer leg the airspeed would pass 35 m/s before
+/// the switch could bring it back to 20 m/s at the top; the polynomial law is the
+/// one for long legs.
+#[test]
+fn one_uav_from_behind_with_the_throttle_law() {
+    let mut p = common::formation();
+    p.wind_mps = [0.0; 3];
+    p.speed_law = SpeedLaw::Throttle { on: None, off: None };
+    // The net at (0, 0, 10): its glideslope top at (−397.8, 0, 51.8).
+    one(
+        &mut p,
+        UavStart {
+            name: "uav1".to_string(),
+            position_m: [-900.0, 0.0, 52.0],
+            airspeed_mps: 18.0,
+            gamma_deg: 0.0,
+            mu_deg: 0.0,
+        },
+    );
+    let plan = assert_holds(&p, "throttle law");
+    let shipland_planner::plan::SpeedProfile::Throttle { switch_tau_m, .. } = plan.uavs[0].speed else {
+        panic!("throttle profile expected")
+    };
+    assert!(switch_tau_m > 0.0 && switch_tau_m < plan.uavs[0].tau_f_m);
+}
+
+/// Ahead of the glideslope top (abeam the ship, flying with it): the path turns
+/// back through 180° and again onto the glideslope.
+#[test]
+fn one_uav_from_ahead_turns_back() {
+    for method in [Method::NelderMead, Method::HookeJeeves] {
+        let mut p = common::formation();
+        p.solver.method = method;
+        one(
+            &mut p,
+            UavStart {
+                name: "uav1".to_string(),
+                position_m: [300.0, 700.0, 100.0],
+                airspeed_mps: 22.0,
+                gamma_deg: 0.0,
+                mu_deg: 180.0,
+            },
+        );
+        let plan = assert_holds(&p, &format!("{method:?}"));
+        // It flew west of the top before turning onto it.
+        let least_x = plan.uavs[0]
+            .nodes
+            .iter()
+            .map(|n| n.position_m[0])
+            .fold(f64::INFINITY, f64::min);
+        assert!(least_x < -397.8 - 50.0, "{least_x}");
+    }
+}
+
+#[test]
+fn three_uav_formation() {
+    for method in [Method::NelderMead, Method::HookeJeeves] {
+        let mut p = common::formation();
+        p.solver.method = method;
+        let plan = assert_holds(&p, &format!("{method:?}"));
+        assert_eq!(plan.landing_order, ["uav1", "uav3", "uav2"]);
+    }
+}
+
+#[test]
+fn five_uav_formation() {
+    let p = common::formation_5();
+    let plan = assert_holds(&p, "5 UAVs");
+    assert_eq!(plan.landing_order.len(), 5);
+}
+
+/// The paper's fig. 2: three UAVs reach one point from three directions at one
+/// time, then at set intervals.
+#[test]
+fn coordinated_arrival() {
+    for interval in [0.0, 10.0] {
+        let mut p = common::formation();
+        p.wind_mps = [0.0; 3];
+        let point = [0.0, 0.0, 120.0];
+        let starts = [
+            ("east", [-2000.0, 0.0], 0.0),
+            ("north", [0.0, 2000.0], -90.0),
+            ("west", [2000.0, 300.0], 180.0),
+        ];
+        p.uavs = starts
+            .iter()
+            .map(|(name, xy, mu)| UavStart {
+                name: name.to_string(),
+                position_m: [xy[0], xy[1], 120.0],
+                airspeed_mps: 25.0,
+                gamma_deg: 0.0,
+                mu_deg: *mu,
+            })
+            .collect();
+        let directions: BTreeMap<String, Direction> = starts
+            .iter()
+            .map(|(name, _, mu)| {
+                (
+                    name.to_string(),
+                    Direction {
+                        course_deg: *mu,
+                        gamma_deg: 0.0,
+                    },
+                )
+            })
+            .collect();
+        p.arrival = Arrival::Coordinated {
+            point_m: point,
+            directions,
+            airspeed_mps: 25.0,
+            exempt_radius_m: 150.0,
+        };
+        p.schedule.interval_s = interval;
+        p.schedule.order = LandingOrder::Given(vec!["east".into(), "north".into(), "west".into()]);
+        let plan = assert_holds(&p, &format!("interval {interval}"));
+        let t: Vec<f64> = plan.uavs.iter().map(|u| u.arrival_time_s).collect();
+        for k in 1..3 {
+            assert!((t[k] - t[0] - k as f64 * interval).abs() <= 0.2 + 1e-9, "{t:?}");
+        }
+    }
+}
+
+/// A top above the ceiling cannot be met: the plan says Altitude, by how much,
+/// and is not called feasible.
+#[test]
+fn an_infeasible_problem_names_the_violated_constraint() {
+    let mut p = common::formation();
+    p.uavs.truncate(1);
+    p.altitude_ceiling_m = 40.0;
+    p.altitude_floor_m = 20.0;
+    let plan = solve(&p).unwrap();
+    assert!(!plan.feasible);
+    let v = plan
+        .violations
+        .iter()
+        .find(|v| v.constraint == Constraint::Altitude)
+        .unwrap_or_else(|| panic!("{:#?}", plan.violations));
+    // The top is at 51.8 m: 11.8 m above the 40 m ceiling, at the arrival at least.
+    assert!(v.excess >= 11.8 - 1e-9, "{v}");
+    assert_eq!(v.limit, 40.0);
+    assert_eq!(v.unit, "m");
+    assert!(v.to_string().starts_with("Altitude violated by uav1 at t = "), "{v}");
+    // The JSON says so too.
+    let json = plan.to_json().unwrap();
+    assert!(json.contains("\"feasible\": false") && json.contains("\"constraint\": \"Altitude\""));
+}
