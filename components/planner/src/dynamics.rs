@@ -346,15 +346,22 @@ impl Model {
     }
 
     /// Inverse dynamics from the ground velocity and the acceleration at height `z`.
+    #[cfg(test)]
     fn inverse(&self, ground_velocity: V3, accel: V3, z: f64) -> Inverse {
+        self.inverse_with(ground_velocity, accel, z, true)
+    }
+
+    /// [`Model::inverse`]; without `angles`, γ and μ are left 0 (no constraint reads
+    /// them, so the search skips their two arctangents).
+    fn inverse_with(&self, ground_velocity: V3, accel: V3, z: f64, angles: bool) -> Inverse {
         let [v, sg, cg, sm, cm, vdot, nz_cos, nz_sin] = self.wind_axes(ground_velocity, accel);
         let n_z = math::sqrt(nz_cos * nz_cos + nz_sin * nz_sin);
         let qs = 0.5 * self.atmosphere.density(z) * v * v * self.v.wing_area_m2;
         let cl = n_z * self.v.mass_kg * G / qs;
         Inverse {
             airspeed: v,
-            gamma: math::atan2(sg, cg),
-            mu: math::atan2(sm, cm),
+            gamma: if angles { math::atan2(sg, cg) } else { 0.0 },
+            mu: if angles { math::atan2(sm, cm) } else { 0.0 },
             vdot,
             phi: math::atan2(nz_sin, nz_cos),
             n_z,
@@ -364,8 +371,9 @@ impl Model {
         }
     }
 
-    /// Flies the candidate `x` (scaled parameters of one UAV) along `leg`.
-    pub fn fly(&self, leg: &Leg, x: &[f64]) -> Flown {
+    /// Flies the candidate `x` (scaled parameters of one UAV) along `leg`; with
+    /// `angles` false (in the search) the nodes' γ and μ are left 0.
+    pub fn fly(&self, leg: &Leg, x: &[f64], angles: bool) -> Flown {
         let mut excess = 0.0;
         let mut clamp = |v: f64, lo: f64, hi: f64| {
             let c = v.clamp(lo, hi);
@@ -394,8 +402,8 @@ impl Model {
                 .expect("path basis matches its conditions")
         });
         let mut flown = match self.law {
-            Law::Polynomial => self.fly_polynomial(leg, path, tau_f, third),
-            Law::Throttle { on, off } => self.fly_throttle(leg, path, tau_f, third, on, off),
+            Law::Polynomial => self.fly_polynomial(leg, path, tau_f, third, angles),
+            Law::Throttle { on, off } => self.fly_throttle(leg, path, tau_f, third, (on, off), angles),
         };
         flown.domain_excess = excess;
         flown.parameters = parameters;
@@ -430,7 +438,7 @@ impl Model {
         }
     }
 
-    fn fly_polynomial(&self, leg: &Leg, path: [ReferenceFunction; 3], tau_f: f64, b4: f64) -> Flown {
+    fn fly_polynomial(&self, leg: &Leg, path: [ReferenceFunction; 3], tau_f: f64, b4: f64, angles: bool) -> Flown {
         let speed = self
             .speed_basis
             .fit(
@@ -471,7 +479,7 @@ impl Model {
             }
             prev_rate = 1.0 / kin.lambda;
             prev_speed = sp;
-            let inv = self.inverse(kin.ground_velocity, kin.accel, p[2]);
+            let inv = self.inverse_with(kin.ground_velocity, kin.accel, p[2], angles);
             let thrust = self.v.mass_kg * G * inv.n_x + inv.drag;
             nus.push(thrust.signum() * math::sqrt(thrust.abs() / self.v.thrust_max_n));
             nodes.push(self.node(tau, time, p, &kin, &inv, thrust, 0.0));
@@ -532,8 +540,8 @@ impl Model {
         path: [ReferenceFunction; 3],
         tau_f: f64,
         tau_switch: f64,
-        on: f64,
-        off: f64,
+        (on, off): (f64, f64),
+        angles: bool,
     ) -> Flown {
         // Samples: the nodes and the midpoints between them.
         let n = 2 * self.nodes - 1;
@@ -601,7 +609,7 @@ impl Model {
             vdot = (thrust - drag) / mass - G * sg;
             let kin = self.kinematics(p1, p2, va, Rate::PerTime(vdot));
             trouble = trouble.max(kin.trouble);
-            let inv = self.inverse(kin.ground_velocity, kin.accel, p[2]);
+            let inv = self.inverse_with(kin.ground_velocity, kin.accel, p[2], angles);
             let cmd = self.throttle_at(time, t_switch, on, off);
             nodes.push(self.node(tau_node, time, p, &kin, &inv, thrust, cmd));
         }
@@ -683,6 +691,59 @@ fn mean_square(nu0: f64, d: f64, r: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn model() -> Model {
+        let text = include_str!("../../../models/planning/formation_3uav_problem.ron");
+        let mut p = crate::Problem::from_ron_str(text, "formation_3uav_problem.ron").unwrap();
+        p.wind_mps = [0.0; 3];
+        Model::new(&p).unwrap()
+    }
+
+    /// Physics, not the code's own formulas: a level coordinated turn at bank φ
+    /// turns at g tan φ / V, a left turn (counter-clockwise, μ growing) with the
+    /// left wing down (φ < 0), at n_z = 1 / cos φ.
+    #[test]
+    fn a_coordinated_turn_turns_at_g_tan_phi_over_v_the_right_way() {
+        let m = model();
+        let (v, radius) = (22.0, 150.0);
+        // Flying North (μ = 90°), turning left: the centre of the turn is to the West.
+        let inv = m.inverse([0.0, v, 0.0], [-v * v / radius, 0.0, 0.0], 100.0);
+        let turn_rate = v / radius; // μ̇ > 0: counter-clockwise seen from above
+        assert!((inv.mu - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(inv.phi < 0.0, "a left turn needs the left wing down: φ = {}", inv.phi);
+        assert!((G * math::tan(-inv.phi) / v - turn_rate).abs() < 1e-12);
+        assert!((inv.n_z - 1.0 / math::cos(inv.phi)).abs() < 1e-12);
+        assert!(inv.gamma.abs() < 1e-15 && inv.vdot.abs() < 1e-12);
+        // And a right turn, the other way.
+        let inv = m.inverse([0.0, v, 0.0], [v * v / radius, 0.0, 0.0], 100.0);
+        assert!(inv.phi > 0.0 && (G * math::tan(inv.phi) / v - turn_rate).abs() < 1e-12);
+    }
+
+    /// A steady straight climb needs n_z = cos γ and n_x = sin γ (thrust = drag +
+    /// m g sin γ); in wind the angles are the air-relative ones.
+    #[test]
+    fn a_steady_climb_in_wind_loads_the_wing_with_cos_gamma() {
+        let mut m = model();
+        m.wind = [3.0, -4.0, 0.0];
+        let gamma: f64 = 0.1;
+        let va = [20.0 * math::cos(gamma), 0.0, 20.0 * math::sin(gamma)];
+        let ground = [va[0] + 3.0, va[1] - 4.0, va[2]];
+        let inv = m.inverse(ground, [0.0; 3], 80.0);
+        assert!((inv.airspeed - 20.0).abs() < 1e-12 && (inv.gamma - gamma).abs() < 1e-12 && inv.mu.abs() < 1e-12);
+        assert!((inv.n_z - math::cos(gamma)).abs() < 1e-12 && inv.phi.abs() < 1e-12);
+        assert!((inv.n_x - math::sin(gamma)).abs() < 1e-12);
+    }
+
+    /// The ground speed solves |V_g t̂ − W| = V.
+    #[test]
+    fn ground_speed_gives_the_airspeed() {
+        let mut m = model();
+        m.wind = [-10.0, 3.0, 0.0];
+        let t = [0.6, 0.8, 0.0];
+        let (vg, _, _, trouble) = m.ground_speed(t, 20.0);
+        let va = [vg * t[0] + 10.0, vg * t[1] - 3.0, 0.0];
+        assert!((norm(va) - 20.0).abs() < 1e-12 && trouble == 0.0);
+    }
 
     #[test]
     fn the_series_atmosphere_is_the_isa() {

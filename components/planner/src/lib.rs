@@ -57,6 +57,7 @@ pub mod plan;
 mod planner;
 pub mod polynomial;
 pub mod problem;
+pub mod quality;
 pub mod search;
 pub mod separation;
 

@@ -328,9 +328,22 @@ impl<'p> Planner<'p> {
         }
     }
 
+    /// The score of UAV `i` alone at scaled parameters `x` (the others ignored).
+    pub fn score_one(&self, i: usize, x: &[f64]) -> Score {
+        let f = self.fly(i, x);
+        let mut set: Vec<Option<&Flown>> = vec![None; self.legs.len()];
+        set[i] = Some(&f);
+        let mut tally = Tally::new(self.problem.margin);
+        let cost = self.assess(&set, Some(i), &mut tally, None);
+        Score {
+            cost,
+            penalty: tally.penalty,
+        }
+    }
+
     /// Flies UAV `i` at scaled parameters `x`.
     fn fly(&self, i: usize, x: &[f64]) -> Flown {
-        self.model.fly(&self.legs[i], x)
+        self.model.fly(&self.legs[i], x, false)
     }
 
     /// Runs the whole search; see the module doc.
@@ -448,7 +461,11 @@ impl<'p> Planner<'p> {
 
     /// Flies the answer `xs` again and writes the plan.
     fn report(&self, xs: &[Vec<f64>], phases: Vec<PhaseStats>) -> Plan {
-        let flown: Vec<Flown> = xs.iter().enumerate().map(|(i, x)| self.fly(i, x)).collect();
+        let flown: Vec<Flown> = xs
+            .iter()
+            .enumerate()
+            .map(|(i, x)| self.model.fly(&self.legs[i], x, true))
+            .collect();
         let set: Vec<Option<&Flown>> = flown.iter().map(Some).collect();
         let mut tally = Tally::new(self.problem.margin);
         let mut least = None;

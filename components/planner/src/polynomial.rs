@@ -226,7 +226,7 @@ impl ReferenceFunction {
             p1 = p1 * s + p0;
             p0 = p0 * s + self.b[k];
         }
-        [p0, p1 / self.tau_f]
+        [p0, p1 * (1.0 / self.tau_f)]
     }
 
     /// (x, x′, x″, x‴) at τ (derivatives with respect to τ), by Horner's rule in s.
