@@ -11,7 +11,7 @@
 //! **Speed.** The airspeed V(τ) is either a reference polynomial
 //! ([`SpeedLaw::Polynomial`]: V(0) = V0, V′(0) = 0, V(τf) = Vf, V′(τf) = the
 //! least the throttle floor allows (0 unless the arrival is steeper than the idle
-//! glide, see [`Model::arrival_rate`]), one free coefficient), or integrated from the throttle history
+//! glide, see `Model::arrival_rate`), one free coefficient), or integrated from the throttle history
 //! ([`SpeedLaw::Throttle`]): with λ = dτ/dt,
 //!
 //! ```text
@@ -419,6 +419,7 @@ impl Model {
         [path[0].eval1(tau)[1], path[1].eval1(tau)[1], path[2].eval1(tau)[1]]
     }
 
+    #[expect(clippy::too_many_arguments, reason = "one node's worth of values, named")]
     fn node(&self, tau: f64, time: f64, p: V3, kin: &Kin, inv: &Inverse, thrust: f64, delta_t: f64) -> Node {
         Node {
             tau_m: tau,

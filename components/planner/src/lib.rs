@@ -30,6 +30,23 @@
 //! ‖x_j − x_k‖ ≥ E of every pair at every instant ([`constraints`]). Nelder–Mead
 //! and Hooke–Jeeves ([`search`]) compare J only among points with G < ε.
 //!
+//! # Frame: plan in the ship's frame
+//! The glideslope is attached to the net and moves with the ship. A problem is best
+//! posed in a frame moving with the ship (steady course and speed): positions
+//! relative to it, the glideslope and its top then stand still, and the wind is the
+//! air's velocity relative to the ship (true wind − ship velocity, a constant). This
+//! is exact for a ship on a steady course at a steady speed, keeps every airspeed,
+//! load and bank constraint exact (they depend on the air-relative motion only), and
+//! keeps separations exact (a common translation). It also makes the 6° glideslope a
+//! ≈ 3° air-relative descent at 20 m/s behind a 10 m/s ship, which the Silver Fox can
+//! fly (its idle glide at 20 m/s is ≈ 4.5°). A re-plan on an event (a wave-off, a
+//! change of course) starts from the UAVs' states at that time.
+//!
+//! # Landing order
+//! Given, or by the estimated time to go ([`problem::LandingOrder::ByTimeToGo`]):
+//! the straight-line distance plus the two turns at the tightest radius, over the
+//! start airspeed, least first, ties by name.
+//!
 //! # Use
 //! ```
 //! # fn main() -> Result<(), shipland_planner::PlanError> {
@@ -44,12 +61,16 @@
 //! # }
 //! ```
 //!
-//! Calls: build or load a [`Problem`], [`solve`] it, read the [`Plan`]. Solving is
+//! Calls: build or load a [`Problem`], [`solve`] it, read the [`Plan`]: per UAV its
+//! nodes (time, position, velocity, γ, μ, φ, n_z, thrust…) and the coefficients to
+//! re-evaluate its reference functions anywhere; the cost, the penalty, every
+//! violated constraint with its excess, and the solver's statistics. Solving is
 //! a pure function of the problem: the same problem gives the same plan, bit for
 //! bit, on every run and machine (all transcendental functions go through
 //! `shipland_framework::math`).
 
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 pub mod constraints;
 pub mod dynamics;
 pub mod error;

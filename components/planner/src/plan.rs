@@ -86,9 +86,9 @@ pub struct UavPlan {
     pub path_length_m: f64,
     /// Fuel burnt, kg.
     pub fuel_kg: f64,
-    /// The search parameters in their units: τf [m], initial curvature κ0 [1/m]
-    /// (positive turning left), then τT* [m] (throttle law) or the speed
-    /// polynomial's free coefficient [m/s], then the path's free coefficients ℵ
+    /// The search parameters in their units: τf (m), initial curvature κ0 (1/m)
+    /// (positive turning left), then τT* (m) (throttle law) or the speed
+    /// polynomial's free coefficient (m/s), then the path's free coefficients ℵ
     /// (normalised, m) x…, y…, z….
     pub parameters: Vec<f64>,
     /// End of the virtual arc τf, m.

@@ -187,7 +187,7 @@ impl<'p> Planner<'p> {
             max_evaluations: budget,
             initial_step: INITIAL_STEP,
             tolerance: s.tolerance,
-            restarts: 1,
+            restarts: s.restarts,
             stop_when_feasible,
         }
     }

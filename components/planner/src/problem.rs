@@ -1,12 +1,17 @@
 //! The planning problem as data: a `serde` struct loadable from RON.
 //!
 //! Frames and signs are those of components/CONVENTIONS.md: {U} East-North-Up
-//! [m], heading (course) counter-clockwise from East, γ positive climbing, φ
+//! (m), heading (course) counter-clockwise from East, γ positive climbing, φ
 //! positive right wing down, wind the velocity of the air mass (where it blows to).
 //!
 //! A sample file is `models/planning/formation_3uav_problem.ron`. Calls:
 //! [`Problem::from_ron_str`] or [`Problem::load`] (both validate), then
 //! [`crate::solve`].
+
+#![expect(
+    clippy::neg_cmp_op_on_partial_ord,
+    reason = "`!(x > 0.0)` is meant: a NaN parameter must fail every range check"
+)]
 
 use crate::error::PlanError;
 use crate::search::Method;
@@ -223,6 +228,11 @@ pub struct Solver {
     /// Stop when the simplex or pattern step (scaled parameters) is below this.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// Nelder–Mead restarts from the best vertex after convergence (1 by default:
+    /// on the sample's turn-back case none leaves a 16 % longer time of flight than
+    /// one, for half the evaluations).
+    #[serde(default = "default_restarts")]
+    pub restarts: usize,
 }
 
 fn default_per_uav_evaluations() -> usize {
@@ -233,6 +243,9 @@ fn default_joint_evaluations() -> usize {
 }
 fn default_epsilon() -> f64 {
     1e-6
+}
+fn default_restarts() -> usize {
+    1
 }
 fn default_tolerance() -> f64 {
     1e-3
@@ -246,6 +259,7 @@ impl Default for Solver {
             max_evaluations: default_joint_evaluations(),
             epsilon: default_epsilon(),
             tolerance: default_tolerance(),
+            restarts: default_restarts(),
         }
     }
 }
