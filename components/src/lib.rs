@@ -27,6 +27,7 @@ pub fn register_all(registry: &mut Registry) {
     shipland_wind::register(registry);
     shipland_sensors::register(registry);
     shipland_link::register(registry);
+    shipland_planner::register(registry);
     shipland_guidance::register(registry);
 }
 

@@ -169,3 +169,26 @@ pub fn test_fmus() -> Option<PathBuf> {
         })
         .clone()
 }
+
+/// Runs `graph` with the `shipland` binary (`--set` each of `sets`) into the scratch
+/// folder `name` and gives its `summary.json` results.
+#[allow(dead_code)]
+pub fn run_results(graph: &str, name: &str, sets: &[&str]) -> serde_json::Value {
+    let dir = scratch(name);
+    let mut args = vec!["run", graph, "--out", dir.to_str().unwrap()];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let r = shipland(&args);
+    assert!(r.status.success(), "{graph}: {}{}", text(&r.stdout), text(&r.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    summary["results"].clone()
+}
+
+/// Result `key` of component `block` in a run's results, as a number.
+#[allow(dead_code)]
+pub fn result_num(results: &serde_json::Value, block: &str, key: &str) -> f64 {
+    results[block][key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{block}.{key} missing: {}", results[block]))
+}

@@ -30,22 +30,26 @@ pub mod glideslope;
 pub mod net_impact;
 pub mod path_follower;
 pub mod reference;
+pub mod separation;
 pub mod turn_tracker;
 
 pub use glideslope::{GlideslopeEstimator, GlideslopeParams};
 pub use net_impact::{NetImpact, NetImpactParams};
 pub use path_follower::{PathFollower, PathFollowerParams};
+pub use separation::{SeparationMonitor, SeparationMonitorParams};
 
 use shipland_framework::component::Vec3;
 use shipland_framework::harness::Harness;
 use shipland_framework::registry::Registry;
 
-/// Registers this crate's kinds: `glideslope`, `net_impact`, `path_follower`.
+/// Registers this crate's kinds: `glideslope`, `net_impact`, `path_follower`,
+/// `separation_monitor`.
 pub fn register(registry: &mut Registry) {
     registry
         .register::<GlideslopeEstimator>()
         .register::<NetImpact>()
-        .register::<PathFollower>();
+        .register::<PathFollower>()
+        .register::<SeparationMonitor>();
 }
 
 /// A registry holding only this crate's kinds.
@@ -53,7 +57,7 @@ pub fn register(registry: &mut Registry) {
 /// ```
 /// let registry = shipland_guidance::registry();
 /// let names: Vec<&str> = registry.names().collect();
-/// assert_eq!(names, ["glideslope", "net_impact", "path_follower"]);
+/// assert_eq!(names, ["glideslope", "net_impact", "path_follower", "separation_monitor"]);
 /// ```
 pub fn registry() -> Registry {
     let mut r = Registry::new();

@@ -21,7 +21,7 @@ use crate::turn_tracker::{TurnRateModel, TurnTracker, WindModel};
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{
-    Builder, Component, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
+    Builder, Component, FinishCtx, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
 };
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -56,6 +56,12 @@ pub struct PathFollowerParams {
     /// The modelled turn rate follows the command with this first-order lag.
     #[schemars(extend("unit" = "s", "range" = "(0, 10000]"))]
     pub turn_tau_s: f64,
+    /// Time constant of the autopilot's airspeed loop, as the ground station models it.
+    ///
+    /// Following a planned airspeed V(t), the command is V + τ_V · dV/dt, so that
+    /// a first-order response follows the plan instead of lagging it.
+    #[schemars(extend("unit" = "s", "range" = "[0, 10000]"))]
+    pub airspeed_tau_s: f64,
     /// The UAV tracker's wind state.
     pub wind: WindModel,
     /// Tracker of the UAV's barometric altitude.
@@ -97,6 +103,10 @@ struct FollowerState {
     uav: Option<TurnTracker>,
     /// The turn rates commanded, through the model of the autopilot's loop.
     turns: TurnRateModel,
+    /// When the glideslope was captured, and how far from its top the UAV was then [m].
+    captured_at: Option<(f64, f64)>,
+    /// The planned airspeed at the last step (time, m/s), for its rate.
+    plan_airspeed: Option<(f64, f64)>,
     /// The UAV's altitude filter, at the instant of its latest measurement.
     altitude: Option<CvFilter>,
     /// That instant [s] (the step's time when `baro_age` is 0).
@@ -138,7 +148,9 @@ struct FollowerState {
 ///   autopilot holds its trim).
 /// - 1: **segment 1.** If input `reference` holds a valid [`ReferencePoint`], the
 ///   line through the planned point (propagated to now) along the planned
-///   velocity, in {U}; `airspeed_cmd` = v_c + sat(k_s · lag along track). Else a
+///   velocity, in {U}; `airspeed_cmd` = the planned airspeed (v_c if the plan
+///   gives none) + sat(k_s · lag along track). The glideslope is captured when
+///   the plan has ended (its reference no longer valid) and s* ≥ 0. Else a
 ///   straight line, fixed relative to the net, from where the UAV was when
 ///   guidance started to the glideslope's top p0.
 /// - 2: **the glideslope**, from the moment of **capture**: the UAV's nearest
@@ -220,6 +232,7 @@ pub struct PathFollower {
     uav_tuning: TrackerParams,
     altitude_tuning: TrackerParams,
     turn_tau_s: f64,
+    airspeed_tau_s: f64,
     wind: WindModel,
     lateral: LateralLaw,
     vertical: VerticalLaw,
@@ -289,6 +302,7 @@ impl Kind for PathFollower {
     fn build(p: PathFollowerParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
         // The schema checked every number against its range.
         let turn_tau_s = p.turn_tau_s;
+        let airspeed_tau_s = p.airspeed_tau_s;
         let lateral = LateralLaw::new(&p.lateral);
         let vertical = VerticalLaw::new(&p.vertical);
         let phi_max = p.phi_max_deg;
@@ -345,6 +359,7 @@ impl Kind for PathFollower {
             uav_tuning: p.uav_filter,
             altitude_tuning: p.altitude_filter,
             turn_tau_s,
+            airspeed_tau_s,
             wind: p.wind,
             lateral,
             vertical,
@@ -356,6 +371,8 @@ impl Kind for PathFollower {
                 turns: TurnRateModel::new(),
                 altitude: None,
                 altitude_at: 0.0,
+                captured_at: None,
+                plan_airspeed: None,
                 segment: 0,
                 start_relative: None,
                 lateral_integral: 0.0,
@@ -465,7 +482,7 @@ impl PathFollower {
                 p: uav.0,
                 w: uav.1 - velocity,
                 h_dot_line: velocity.z,
-                airspeed: v_c + dv,
+                airspeed: if plan.airspeed > 0.0 { plan.airspeed } else { v_c } + dv,
             });
         }
         let start = self.state.start_relative?;
@@ -517,15 +534,29 @@ impl PathFollower {
         let length = r0.norm();
         // s* ≥ 0: the nearest point on the glideslope has passed its top.
         let captured = glide.t.dot(&r) + length >= 0.0;
+        let mut plan = ReferencePoint::from_fields(ctx.input(i.reference));
         let s = &mut self.state;
+        // The planned airspeed, led by the autopilot's airspeed response.
+        if plan.valid && plan.airspeed > 0.0 {
+            let rate = match s.plan_airspeed {
+                Some((t0, v0)) if t > t0 => (plan.airspeed - v0) / (t - t0),
+                _ => 0.0,
+            };
+            s.plan_airspeed = Some((t, plan.airspeed));
+            plan.airspeed += self.airspeed_tau_s * rate;
+        } else {
+            s.plan_airspeed = None;
+        }
         if s.segment == 0 {
             s.segment = 1;
             s.start_relative = Some(r);
         }
-        if s.segment == 1 && captured {
+        // A UAV on a planned segment 1 is captured when its plan ends there (a
+        // planned path may pass beside the top on its way).
+        if s.segment == 1 && captured && !plan.valid {
             s.segment = 2;
+            s.captured_at = Some((t, (r - r0).norm()));
         }
-        let plan = ReferencePoint::from_fields(ctx.input(i.reference));
         let one = if s.segment == 1 {
             self.segment_one(t, v_c, (r, w), r0, plan, (uav_p, uav_v))
         } else {
@@ -535,6 +566,9 @@ impl PathFollower {
             Some(target) => target,
             None => {
                 // Segment 2, or a segment-1 line of no length (started at p0).
+                if self.state.segment != 2 {
+                    self.state.captured_at = Some((t, (r - r0).norm()));
+                }
                 self.state.segment = 2;
                 Target {
                     frame: glide,
@@ -623,6 +657,15 @@ impl Component for PathFollower {
             s.turns.history.pop_front();
         }
         Ok(())
+    }
+
+    /// When and how far from the glideslope's top (both as the ground station
+    /// estimates them) the UAV was captured.
+    fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
+        if let Some((t, d)) = self.state.captured_at {
+            ctx.report("capture_time_s", t);
+            ctx.report("capture_distance_to_top_m", d);
+        }
     }
 
     shipland_framework::state_in_field!(state);

@@ -17,6 +17,7 @@
 //! | `velocity` | `Vec3` | `m/s` | planned ground velocity in {U} at `time` |
 //! | `time` | `f64` | `s` | instant of validity (simulation time) |
 //! | `valid` | `bool` | `1` | whether this is a plan to follow |
+//! | `airspeed` | `f64` | `m/s` | planned airspeed at `time` (0: not given; the path follower then flies v_c) |
 
 use nalgebra::Vector3;
 use shipland_framework::component::Vec3;
@@ -40,6 +41,7 @@ pub fn message_type() -> Arc<MessageType> {
             field("velocity", ValueType::Vec3, "m/s"),
             field("time", ValueType::F64, "s"),
             field("valid", ValueType::Bool, "1"),
+            field("airspeed", ValueType::F64, "m/s"),
         ],
     })
 }
@@ -51,6 +53,8 @@ pub struct ReferencePoint {
     pub velocity: Vec3,
     pub time_s: f64,
     pub valid: bool,
+    /// Planned airspeed [m/s]; 0 when the plan does not give one.
+    pub airspeed: f64,
 }
 
 impl ReferencePoint {
@@ -61,6 +65,7 @@ impl ReferencePoint {
             Value::Vec3(self.velocity),
             Value::F64(self.time_s),
             Value::Bool(self.valid),
+            Value::F64(self.airspeed),
         ])
     }
 
@@ -73,17 +78,20 @@ impl ReferencePoint {
                 Value::Vec3(velocity),
                 Value::F64(time_s),
                 Value::Bool(valid),
+                Value::F64(airspeed),
             ] => ReferencePoint {
                 position: *position,
                 velocity: *velocity,
                 time_s: *time_s,
                 valid: *valid,
+                airspeed: *airspeed,
             },
             _ => ReferencePoint {
                 position: [0.0; 3],
                 velocity: [0.0; 3],
                 time_s: 0.0,
                 valid: false,
+                airspeed: 0.0,
             },
         }
     }
@@ -105,6 +113,7 @@ mod tests {
             velocity: [20.0, 0.0, -1.0],
             time_s: 4.5,
             valid: true,
+            airspeed: 21.0,
         };
         let Value::Message(fields) = p.to_value() else {
             unreachable!()
@@ -116,6 +125,6 @@ mod tests {
             unreachable!()
         };
         assert!(!ReferencePoint::from_fields(&zero).valid);
-        assert_eq!(ValueType::Message(message_type()).width(), 8);
+        assert_eq!(ValueType::Message(message_type()).width(), 9);
     }
 }

@@ -71,6 +71,7 @@
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+pub mod component;
 pub mod constraints;
 pub mod dynamics;
 pub mod error;
@@ -94,4 +95,9 @@ pub use search::Method;
 /// violations listed.
 pub fn solve(problem: &Problem) -> Result<Plan, PlanError> {
     Ok(planner::Planner::new(problem)?.solve())
+}
+
+/// Registers this crate's kind: `formation_planner`.
+pub fn register(registry: &mut shipland_framework::registry::Registry) {
+    registry.register::<component::FormationPlanner>();
 }

@@ -298,6 +298,7 @@ fn a_planned_reference_is_followed_in_segment_one() {
         velocity: [20.0, 0.0, 0.0],
         time_s: 0.0,
         valid: true,
+        airspeed: 0.0,
     });
     for _ in 0..1600 {
         sim.step();

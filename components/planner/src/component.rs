@@ -1,0 +1,422 @@
+//! `formation_planner`: the planner on the ground station, as a block of the graph.
+//!
+//! It plans once, from what the ground station knows: at `plan_at_s` it takes each
+//! UAV's DGPS track over the second before (its position and ground velocity), its
+//! airspeed from telemetry, and the glideslope's top, direction and velocity from
+//! the glideslope estimate; it predicts every UAV straight on to the instant the
+//! plan is published, `solve_delay_s` later (the solve's time, fixed so that runs
+//! stay deterministic: the solve itself is a pure function of those numbers), and
+//! solves the problem of `problem_file` (its vehicle, limits, schedule, separation
+//! and solver; its `uavs`, `arrival` and `wind_mps` are replaced by the measured
+//! ones) in the ship's frame ([`crate`]: the glideslope stands still there, and
+//! the wind is the assumed wind `wind_mps` less the net's velocity).
+//!
+//! From the publication on, output `referenceK` is UAV K's planned point at the
+//! current time in {U} (the plan's cubic Hermite interpolation between nodes,
+//! carried along with the net), which its path follower tracks in segment 1; at its
+//! arrival at the glideslope's top the reference ends (`valid` false) and the
+//! follower captures the glideslope. Re-planning on events (a wave-off, a UAV added)
+//! is not done yet: the plan is made once.
+//!
+//! **A plan that cannot meet the constraints is never sent as good.** The planner
+//! then widens the slots (Δ × 1.5, twice at most); if no plan is feasible, every
+//! reference stays invalid (each path follower flies its own straight line to the
+//! glideslope's top, the documented behaviour without a plan), `plan_valid` stays
+//! false, and the log and `summary.json` name each violated constraint and by how
+//! much.
+
+use crate::plan::Plan;
+use crate::problem::{Arrival, Direction, Problem, UavStart};
+use serde::{Deserialize, Serialize};
+use shipland_framework::component::{
+    Builder, Component, FinishCtx, InputPort, LogLevel, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
+};
+use shipland_framework::math;
+use shipland_framework::registry::Kind;
+use shipland_framework::value::{Value, ValueType};
+use shipland_guidance::reference::{self, ReferencePoint};
+
+/// Parameters of [`FormationPlanner`].
+#[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FormationPlannerParams {
+    /// The planning problem (vehicle, limits, schedule, separation, solver), relative
+    /// to the graph file; its `uavs`, `arrival` and `wind_mps` are replaced.
+    pub problem_file: String,
+    /// UAVs planned for (ports `position1`… `positionN`).
+    #[schemars(extend("unit" = "1", "range" = "[1, 5]"))]
+    pub uavs: u32,
+    /// When to plan (each UAV's track is measured over the second before).
+    #[schemars(extend("unit" = "s", "range" = "[1, 1e5]"))]
+    pub plan_at_s: f64,
+    /// From planning to publication: the time the solve is taken to need.
+    #[schemars(extend("unit" = "s", "range" = "[0, 60]"))]
+    pub solve_delay_s: f64,
+    /// The wind the ground station assumes (where the air blows to), in {U}.
+    #[schemars(extend("unit" = "m/s", "range" = "[-50, 50]"))]
+    pub wind_mps: [f64; 3],
+}
+
+/// One UAV's two fixes: the first at or after `plan_at_s − 1`, and the latest.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq)]
+struct Track {
+    first: Option<([f64; 3], f64)>,
+    last: Option<([f64; 3], f64)>,
+}
+
+#[derive(Serialize, Deserialize, Clone, Debug, Default)]
+struct PlannerState {
+    tracks: Vec<Track>,
+    /// The plan's publication instant, and the net's velocity it is carried with.
+    published_at: Option<f64>,
+    net_velocity: [f64; 3],
+    /// The plan (None until made, or when no plan was feasible).
+    plan: Option<Plan>,
+    planned: bool,
+}
+
+/// Kind `formation_planner`; see the module doc.
+///
+/// | port | type | unit | feedthrough |
+/// |---|---|---|---|
+/// | in `positionK`, `measured_atK`, `validK` | the UAV's DGPS fix, as the ground station has it | `m`, `s`, `1` | no |
+/// | in `airspeedK` | `f64` | `m/s` | no |
+/// | in `p0`, `p_t`, `tangent`, `net_velocity`, `glideslope_valid`, `v_c` | the glideslope estimate | | no |
+/// | out `referenceK` | message `ReferencePoint` | `1` | from the state |
+/// | out `plan_valid` | `bool` | `1` | from the state |
+pub struct FormationPlanner {
+    p: FormationPlannerParams,
+    problem: Problem,
+    names: Vec<String>,
+    position: Vec<InputPort<Vec3>>,
+    measured_at: Vec<InputPort<f64>>,
+    valid: Vec<InputPort<bool>>,
+    airspeed: Vec<InputPort<f64>>,
+    p0: InputPort<Vec3>,
+    p_t: InputPort<Vec3>,
+    tangent: InputPort<Vec3>,
+    net_velocity: InputPort<Vec3>,
+    glideslope_valid: InputPort<bool>,
+    v_c: InputPort<f64>,
+    reference: Vec<OutputPort<Message>>,
+    plan_valid: OutputPort<bool>,
+    state: PlannerState,
+}
+
+impl Kind for FormationPlanner {
+    const NAME: &'static str = "formation_planner";
+    const SUMMARY: &'static str = "The near-optimal, deconflicted, scheduled plan of up to five UAVs to the glideslope's top (the paper's direct method)";
+    const DEFAULT_RATE_HZ: Option<f64> = Some(20.0);
+    type Params = FormationPlannerParams;
+    fn defaults() -> String {
+        "(problem_file: \"planning/formation_3uav_problem.ron\", uavs: 3, plan_at_s: 2.0, solve_delay_s: 1.0, wind_mps: (0.0, 0.0, 0.0))"
+            .into()
+    }
+
+    fn build(p: FormationPlannerParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
+        let n = p.uavs as usize;
+        if !(1..=5).contains(&n) {
+            return Err(format!("uavs must be within [1, 5] (got {n})"));
+        }
+        let bytes = b.read_file("problem_file", &p.problem_file)?;
+        let text =
+            std::str::from_utf8(&bytes).map_err(|_| format!("problem_file {}: not UTF-8 text", p.problem_file))?;
+        let problem = Problem::from_ron_str(text, &p.problem_file).map_err(|e| format!("problem_file: {e}"))?;
+        if !matches!(problem.arrival, Arrival::Glideslope { .. }) {
+            return Err(format!(
+                "problem_file {}: its arrival must be a Glideslope (the planner block plans to the glideslope's top)",
+                p.problem_file
+            ));
+        }
+        let names: Vec<String> = (1..=n).map(|k| format!("uav{k}")).collect();
+        let mut position = Vec::new();
+        let mut measured_at = Vec::new();
+        let mut valid = Vec::new();
+        let mut airspeed = Vec::new();
+        for k in 1..=n {
+            position.push(b.input::<Vec3>(&format!("position{k}"), "m", "the UAV's DGPS fix"));
+            measured_at.push(b.input::<f64>(&format!("measured_at{k}"), "s", "instant of validity of the fix"));
+            valid.push(b.input::<bool>(&format!("valid{k}"), "1", "the fix is valid"));
+            airspeed.push(b.input::<f64>(&format!("airspeed{k}"), "m/s", "the UAV's airspeed (telemetry)"));
+        }
+        let p0 = b.input::<Vec3>("p0", "m", "the glideslope's top");
+        let p_t = b.input::<Vec3>("p_t", "m", "the net's centre (the glideslope's end)");
+        let tangent = b.input::<Vec3>("tangent", "1", "unit vector down the glideslope");
+        let net_velocity = b.input::<Vec3>("net_velocity", "m/s", "the net's velocity");
+        let glideslope_valid = b.input::<bool>("glideslope_valid", "1", "the glideslope estimate is valid");
+        let v_c = b.input::<f64>("v_c", "m/s", "airspeed along the glideslope");
+        let ty = ValueType::Message(reference::message_type());
+        let reference = (1..=n)
+            .map(|k| b.output_of::<Message>(&format!("reference{k}"), ty.clone(), "1", "the UAV's planned point now"))
+            .collect();
+        let plan_valid = b.output::<bool>("plan_valid", "1", "a feasible plan is published");
+        Ok(Box::new(FormationPlanner {
+            state: PlannerState {
+                tracks: vec![Track::default(); n],
+                ..PlannerState::default()
+            },
+            p,
+            problem,
+            names,
+            position,
+            measured_at,
+            valid,
+            airspeed,
+            p0,
+            p_t,
+            tangent,
+            net_velocity,
+            glideslope_valid,
+            v_c,
+            reference,
+            plan_valid,
+        }))
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn add_scaled(a: [f64; 3], b: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    math::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+}
+
+/// Position and velocity of a plan's nodes at `t` (cubic Hermite between nodes),
+/// and the airspeed (linear).
+fn at(nodes: &[crate::plan::Node], t: f64) -> Option<([f64; 3], [f64; 3], f64)> {
+    let (first, last) = (nodes.first()?, nodes.last()?);
+    if t < first.time_s || t > last.time_s {
+        return None;
+    }
+    let i = nodes.partition_point(|n| n.time_s <= t).clamp(1, nodes.len() - 1);
+    let (a, b) = (&nodes[i - 1], &nodes[i]);
+    let h = b.time_s - a.time_s;
+    if h <= 0.0 {
+        return Some((b.position_m, b.velocity_mps, b.airspeed_mps));
+    }
+    let s = (t - a.time_s) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    let (d00, d10, d01, d11) = (
+        6.0 * s2 - 6.0 * s,
+        3.0 * s2 - 4.0 * s + 1.0,
+        -6.0 * s2 + 6.0 * s,
+        3.0 * s2 - 2.0 * s,
+    );
+    let mut p = [0.0; 3];
+    let mut v = [0.0; 3];
+    for k in 0..3 {
+        let (pa, pb, va, vb) = (a.position_m[k], b.position_m[k], a.velocity_mps[k], b.velocity_mps[k]);
+        p[k] = h00 * pa + h10 * h * va + h01 * pb + h11 * h * vb;
+        v[k] = (d00 * pa + d10 * h * va + d01 * pb + d11 * h * vb) / h;
+    }
+    Some((p, v, a.airspeed_mps + s * (b.airspeed_mps - a.airspeed_mps)))
+}
+
+impl FormationPlanner {
+    /// The problem at the planning instant `t`, from the inputs; `None` while a
+    /// track or the glideslope is not ready.
+    fn problem_now(&self, ctx: &UpdateCtx<'_>, t_pub: f64) -> Option<(Problem, [f64; 3])> {
+        if !ctx.input(self.glideslope_valid) {
+            return None;
+        }
+        let mut pr = self.problem.clone();
+        let v_net = ctx.input(self.net_velocity);
+        let mut uavs = Vec::new();
+        for (k, tr) in self.state.tracks.iter().enumerate() {
+            let ((p1, t1), (p2, t2)) = (tr.first?, tr.last?);
+            if t2 - t1 < 0.5 {
+                return None;
+            }
+            let v = [
+                (p2[0] - p1[0]) / (t2 - t1),
+                (p2[1] - p1[1]) / (t2 - t1),
+                (p2[2] - p1[2]) / (t2 - t1),
+            ];
+            // Straight on to the publication; the air-relative heading and path angle.
+            let start = add_scaled(p2, v, t_pub - t2);
+            let air = sub(v, self.p.wind_mps);
+            let horizontal = math::sqrt(air[0] * air[0] + air[1] * air[1]);
+            uavs.push(UavStart {
+                name: self.names[k].clone(),
+                position_m: start,
+                airspeed_mps: ctx.input(self.airspeed[k]),
+                gamma_deg: math::atan2(air[2], horizontal).to_degrees(),
+                mu_deg: math::atan2(air[1], air[0]).to_degrees(),
+            });
+        }
+        // The glideslope at the publication, in the ship's frame (which is {U} at
+        // that instant and moves with the net from then on).
+        let (p0, p_t, tangent) = (ctx.input(self.p0), ctx.input(self.p_t), ctx.input(self.tangent));
+        let dt = t_pub - ctx.time_s();
+        pr.uavs = uavs;
+        pr.arrival = Arrival::Glideslope {
+            top_m: add_scaled(p0, v_net, dt),
+            direction: Direction {
+                course_deg: math::atan2(tangent[1], tangent[0]).to_degrees(),
+                gamma_deg: math::asin(tangent[2].clamp(-1.0, 1.0)).to_degrees(),
+            },
+            airspeed_mps: ctx.input(self.v_c),
+            length_m: norm(sub(p0, p_t)),
+        };
+        pr.wind_mps = sub(self.p.wind_mps, v_net);
+        Some((pr, v_net))
+    }
+
+    /// Solves, widening the slots up to twice if it must; the last plan tried.
+    fn solve(&self, mut pr: Problem, ctx: &mut UpdateCtx<'_>) -> Result<(Plan, f64), StepError> {
+        let mut interval = pr.schedule.interval_s;
+        for attempt in 0..3 {
+            pr.schedule.interval_s = interval;
+            let plan = crate::solve(&pr).map_err(|e| StepError(format!("the plan cannot be made: {e}")))?;
+            if plan.feasible || attempt == 2 {
+                return Ok((plan, interval));
+            }
+            ctx.log(
+                LogLevel::Warning,
+                format!(
+                    "no feasible plan with slots {interval} s apart ({}); widening them to {} s",
+                    describe(&plan),
+                    interval * 1.5
+                ),
+            );
+            interval *= 1.5;
+        }
+        unreachable!("the loop returns at its third pass")
+    }
+}
+
+/// The violations of a plan, one line.
+fn describe(plan: &Plan) -> String {
+    let v: Vec<String> = plan
+        .violations
+        .iter()
+        .map(|v| {
+            format!(
+                "{:?} of {} at {:.1} s: {:.3} against {:.3} {}",
+                v.constraint, v.uav, v.time_s, v.value, v.limit, v.unit
+            )
+        })
+        .collect();
+    if v.is_empty() { "none".into() } else { v.join("; ") }
+}
+
+impl Component for FormationPlanner {
+    fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        let t = ctx.time_s();
+        let s = &self.state;
+        for (k, &port) in self.reference.iter().enumerate() {
+            let point = match (&s.plan, s.published_at) {
+                (Some(plan), Some(t0)) if t >= t0 => plan.uavs.iter().find(|u| u.name == self.names[k]).and_then(|u| {
+                    // Ends at the arrival: the follower captures the glideslope there.
+                    let tau = t - t0;
+                    (tau <= u.arrival_time_s)
+                        .then(|| at(&u.nodes, tau))
+                        .flatten()
+                        .map(|(p, v, airspeed)| ReferencePoint {
+                            position: add_scaled(p, s.net_velocity, tau),
+                            velocity: add_scaled(v, s.net_velocity, 1.0),
+                            time_s: t,
+                            valid: true,
+                            airspeed,
+                        })
+                }),
+                _ => None,
+            };
+            let value = point.map_or_else(
+                || ValueType::Message(reference::message_type()).zero(),
+                |p| p.to_value(),
+            );
+            if let Value::Message(fields) = value {
+                ctx.set(port, &fields);
+            }
+        }
+        let live = s.plan.is_some() && s.published_at.is_some_and(|t0| t >= t0);
+        ctx.set(self.plan_valid, live);
+        Ok(())
+    }
+
+    fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
+        let t = ctx.time_s();
+        if self.state.planned {
+            return Ok(());
+        }
+        // The tracks: the first fix of the last second before planning, the latest.
+        for k in 0..self.state.tracks.len() {
+            if !ctx.input(self.valid[k]) {
+                continue;
+            }
+            let fix = (ctx.input(self.position[k]), ctx.input(self.measured_at[k]));
+            let tr = &mut self.state.tracks[k];
+            if fix.1 >= self.p.plan_at_s - 1.0 {
+                if tr.first.is_none() {
+                    tr.first = Some(fix);
+                }
+                tr.last = Some(fix);
+            }
+        }
+        if t + 1e-9 < self.p.plan_at_s {
+            return Ok(());
+        }
+        let t_pub = t + self.p.solve_delay_s;
+        let Some((problem, v_net)) = self.problem_now(ctx, t_pub) else {
+            return Ok(());
+        };
+        let (plan, interval) = self.solve(problem, ctx)?;
+        self.state.planned = true;
+        ctx.report("planned_at_s", t);
+        ctx.report("published_at_s", t_pub);
+        ctx.report("slot_interval_s", interval);
+        ctx.report("feasible", plan.feasible);
+        ctx.report("cost", plan.cost);
+        ctx.report("penalty", plan.penalty);
+        ctx.report("evaluations", plan.solver.evaluations as u64);
+        ctx.report("landing_order", plan.landing_order.join(", "));
+        for u in &plan.uavs {
+            ctx.report(&format!("{}.slot_time_s", u.name), t_pub + u.slot_time_s);
+            ctx.report(&format!("{}.planned_arrival_s", u.name), t_pub + u.arrival_time_s);
+        }
+        if let Some(l) = &plan.least_separation {
+            ctx.report("planned_least_separation_m", l.distance_m);
+        }
+        if plan.feasible {
+            ctx.log(
+                LogLevel::Info,
+                format!(
+                    "plan published at {t_pub} s: landing order {}, slots {interval} s apart",
+                    plan.landing_order.join(", ")
+                ),
+            );
+            self.state.published_at = Some(t_pub);
+            self.state.net_velocity = v_net;
+            self.state.plan = Some(plan);
+        } else {
+            let why = describe(&plan);
+            ctx.report("violations", why.clone());
+            ctx.log(
+                LogLevel::Error,
+                format!("no feasible plan, even with slots {interval} s apart: {why}; every UAV flies its straight line to the glideslope's top"),
+            );
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
+        if !self.state.planned {
+            ctx.report("feasible", false);
+            ctx.report("violations", "never planned: a track or the glideslope was not ready");
+        }
+    }
+
+    shipland_framework::state_in_field!(state);
+}

@@ -1,0 +1,54 @@
+//! The sequential autoland of a whole formation (`models/formation_3uav.ron`,
+//! `models/formation_5uav.ron`): the planner on the ground station plans every UAV
+//! to the glideslope's top in its own slot, each flies its plan, captures the
+//! glideslope where the plan ends and lands. Checked in calm air, from the run's
+//! own figures: each UAV reaches the top within ±1 s of its slot and within 5 m of
+//! the point (as the ground station estimates both, which in calm air with
+//! noise-free sensors is the truth), every UAV is captured, and the least
+//! separation of every pair, measured from the true positions until each is in the
+//! net, is at least E = 50 m.
+
+mod common;
+use common::*;
+
+#[test]
+fn every_uav_of_a_calm_formation_lands_in_its_slot() {
+    for (graph, n) in [("models/formation_3uav.ron", 3), ("models/formation_5uav.ron", 5)] {
+        let r = run_results(graph, &format!("formation_calm_{n}"), &[]);
+        assert_eq!(r["planner"]["feasible"], true, "{graph}: {}", r["planner"]);
+        assert_eq!(
+            result_num(&r, "planner", "slot_interval_s"),
+            30.0,
+            "{graph}: the slots were not widened"
+        );
+        let mut slots = Vec::new();
+        for k in 1..=n {
+            let slot = result_num(&r, "planner", &format!("uav{k}.slot_time_s"));
+            let arrived = result_num(&r, &format!("guidance{k}"), "capture_time_s");
+            let miss = result_num(&r, &format!("guidance{k}"), "capture_distance_to_top_m");
+            assert!(
+                (arrived - slot).abs() <= 1.0,
+                "{graph}: uav{k} at the top at {arrived} s, slot {slot} s"
+            );
+            assert!(miss <= 5.0, "{graph}: uav{k} {miss} m from the top");
+            assert_eq!(
+                r[format!("net{k}")]["impact.captured"],
+                true,
+                "{graph}: uav{k} {}",
+                r[format!("net{k}")]
+            );
+            slots.push(slot);
+        }
+        // One slot per UAV, Δ = 30 s apart.
+        slots.sort_by(f64::total_cmp);
+        for w in slots.windows(2) {
+            assert!((w[1] - w[0] - 30.0).abs() < 1e-6, "{graph}: slots {slots:?}");
+        }
+        let least = result_num(&r, "sep", "least_m");
+        assert!(
+            least >= 50.0,
+            "{graph}: least separation {least} m ({})",
+            r["sep"]["least_pair"]
+        );
+    }
+}
