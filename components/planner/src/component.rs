@@ -41,8 +41,10 @@ use shipland_guidance::reference::{self, ReferencePoint};
 #[serde(deny_unknown_fields)]
 pub struct FormationPlannerParams {
     /// The planning problem (vehicle, limits, schedule, separation, solver), relative
-    /// to the graph file; its `uavs`, `arrival` and `wind_mps` are replaced.
-    pub problem_file: String,
+    /// to the graph file; its `uavs`, `arrival` and `wind_mps` are replaced. Default:
+    /// the shipped `models/planning/formation_3uav_problem.ron`.
+    #[serde(default)]
+    pub problem_file: Option<String>,
     /// UAVs planned for (ports `position1`… `positionN`).
     #[schemars(extend("unit" = "1", "range" = "[1, 5]"))]
     pub uavs: u32,
@@ -109,8 +111,7 @@ impl Kind for FormationPlanner {
     const DEFAULT_RATE_HZ: Option<f64> = Some(20.0);
     type Params = FormationPlannerParams;
     fn defaults() -> String {
-        "(problem_file: \"planning/formation_3uav_problem.ron\", uavs: 3, plan_at_s: 2.0, solve_delay_s: 1.0, wind_mps: (0.0, 0.0, 0.0))"
-            .into()
+        "(problem_file: None, uavs: 3, plan_at_s: 2.0, solve_delay_s: 1.0, wind_mps: (0.0, 0.0, 0.0))".into()
     }
 
     fn build(p: FormationPlannerParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
@@ -118,14 +119,21 @@ impl Kind for FormationPlanner {
         if !(1..=5).contains(&n) {
             return Err(format!("uavs must be within [1, 5] (got {n})"));
         }
-        let bytes = b.read_file("problem_file", &p.problem_file)?;
-        let text =
-            std::str::from_utf8(&bytes).map_err(|_| format!("problem_file {}: not UTF-8 text", p.problem_file))?;
-        let problem = Problem::from_ron_str(text, &p.problem_file).map_err(|e| format!("problem_file: {e}"))?;
+        let (file, text) = match &p.problem_file {
+            Some(f) => {
+                let bytes = b.read_file("problem_file", f)?;
+                let text = std::str::from_utf8(&bytes).map_err(|_| format!("problem_file {f}: not UTF-8 text"))?;
+                (f.clone(), text.to_string())
+            }
+            None => (
+                "formation_3uav_problem.ron (built in)".to_string(),
+                include_str!("../../../models/planning/formation_3uav_problem.ron").to_string(),
+            ),
+        };
+        let problem = Problem::from_ron_str(&text, &file).map_err(|e| format!("problem_file: {e}"))?;
         if !matches!(problem.arrival, Arrival::Glideslope { .. }) {
             return Err(format!(
-                "problem_file {}: its arrival must be a Glideslope (the planner block plans to the glideslope's top)",
-                p.problem_file
+                "problem_file {file}: its arrival must be a Glideslope (the planner block plans to the glideslope's top)"
             ));
         }
         let names: Vec<String> = (1..=n).map(|k| format!("uav{k}")).collect();
