@@ -6,7 +6,7 @@
 //! (the `impacts` pool: each UAV's `impact.*` results), the impact plot is drawn and
 //! the error budget is assembled; the rest is printing.
 
-use crate::plot::figure::{Figure, Panel, Series, Style};
+use crate::plot::figure::{Figure, Legend, Panel, Series, Style};
 use serde_json::json;
 use shipland_framework::Error;
 use shipland_framework::campaign::output::{self, CampaignSummary};
@@ -105,6 +105,7 @@ fn plot_impacts(dir: &Path, files: &[PathBuf]) -> Result<(), Error> {
         name: "impacts".into(),
         title: format!("Impact points on the net ({shown} that crossed its plane{thinned})"),
         columns: 1,
+        legend: Legend::Inside,
         panels: vec![Panel {
             title: "net, seen from the approaching UAV".into(),
             x_label: "lateral [m]".into(),
@@ -295,6 +296,7 @@ pub fn budget(
         name: "budget".into(),
         title: format!("Error budget: share of the mean squared {metric}"),
         columns: 1,
+        legend: Legend::Inside,
         panels: vec![Panel {
             title: format!("all sources on: mean square {base:.4}"),
             x_label: "source".into(),

@@ -1,7 +1,7 @@
 //! `shipland`: run, check, draw, compare and export co-simulation graphs.
 //!
-//! Exit codes: 0 success; 1 a run stopped by an error, or records that differ;
-//! 2 bad input (a graph, parameter or record that cannot be used).
+//! Exit codes: 0 success; 1 a run stopped by an error, records that differ, or a
+//! plan that cannot meet its constraints; 2 bad input (a graph, parameter or record that cannot be used).
 
 // The doc comments of the commands are their `--help` text (clap), where `<name>`
 // placeholders are meant, not HTML.
@@ -14,6 +14,7 @@
 mod campaign;
 mod fmu;
 mod hil;
+mod plan;
 mod plot;
 
 use clap::{Parser, Subcommand};
@@ -119,9 +120,31 @@ enum Command {
         #[arg(long, short)]
         out: Option<PathBuf>,
     },
-    /// Plot a run: trajectories in three projections, Euler angles, controls (PNG and SVG).
+    /// Solve a planning problem: near-optimal, deconflicted, scheduled paths of M UAVs.
+    ///
+    /// The problem (RON; a sample: models/planning/formation_3uav_problem.ron) gives
+    /// the vehicle and its limits, the starts, the glideslope top or a coordinated
+    /// point, the slot interval Δ, the separation E, the wind, in the ship's frame.
+    /// Writes the plan as JSON (per UAV each node's time, position, velocity, γ, μ, φ,
+    /// n_z, thrust; the cost, the penalty, every violated constraint, the solver's
+    /// statistics) and prints a summary. Exit 0 for a feasible plan, 1 for an
+    /// infeasible one (written, marked `feasible: false`), 2 for bad input.
+    Plan {
+        /// The problem file (RON).
+        problem: PathBuf,
+        /// The plan file to write [default: runs/plans/<problem file stem>.json].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The search method [default: the problem's `solver.method`].
+        #[arg(long, value_enum)]
+        solver: Option<plan::SolverChoice>,
+    },
+    /// Plot a run: trajectories in three projections, Euler angles, controls (PNG and
+    /// SVG); or a plan file (`shipland plan`'s .json): the planned trajectories in
+    /// three projections with the glideslope top, arrivals against slots, and each
+    /// UAV's bank φ, n_z and thrust.
     Plot {
-        /// A run folder (or a record file).
+        /// A run folder (or a record file), or a plan file (.json).
         run: PathBuf,
         /// Where to write the figures [default: the run folder].
         #[arg(long)]
@@ -463,6 +486,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Plan { problem, out, solver } => plan::run(&problem, out, solver),
         Command::Montecarlo {
             graph,
             runs,

@@ -13,6 +13,18 @@ pub enum Style {
     Points,
     /// One bar per series, from its first point's y to its second's, at its x.
     Bar,
+    /// Black crosses, larger than points: a place marked on the data (the glideslope
+    /// top, a slot).
+    Mark,
+}
+
+/// Where a panel's legend goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Legend {
+    /// In the panel's upper right corner, over the plotting area.
+    Inside,
+    /// In a margin to the right of the plotting area, never over the data.
+    Right,
 }
 
 /// One line, cloud of points or bar on a panel.
@@ -37,6 +49,7 @@ pub struct Figure {
     pub title: String,
     pub columns: usize,
     pub panels: Vec<Panel>,
+    pub legend: Legend,
 }
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -97,20 +110,53 @@ where
             (x0, x1) = (x0 - 0.5, x1 + 0.5);
         }
         let (y0, y1) = range(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+        let labelled = panel.series.len() > 1 || panel.series.first().is_some_and(|s| s.name != panel.title);
+        // A margin wide enough for the longest name beside its 16-pixel key.
+        let legend_width = match fig.legend {
+            Legend::Right if labelled => {
+                let longest = panel.series.iter().map(|s| s.name.chars().count()).max().unwrap_or(0);
+                30 + 7 * longest as u32
+            }
+            _ => 0,
+        };
         let mut chart = ChartBuilder::on(&area)
             .caption(&panel.title, ("sans-serif", 16))
             .margin(8)
+            .margin_right(8 + legend_width)
             .x_label_area_size(36)
             .y_label_area_size(56)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(&panel.x_label)
+        let bars = panel.series.iter().any(|s| s.style == Style::Bar);
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&panel.x_label)
             .y_desc(&panel.y_label)
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(err)?;
+            .label_style(("sans-serif", 12));
+        // Figures with their legends beside them are the newer ones: round labels, and
+        // bars (at whole numbers: an order, a rank) labelled at whole numbers only.
+        let whole = |v: &f64| {
+            if (v - v.round()).abs() < 1e-9 {
+                format!("{v:.0}")
+            } else {
+                String::new()
+            }
+        };
+        let round = |v: &f64| {
+            if (x1 - x0).abs() >= 20.0 {
+                format!("{v:.0}")
+            } else {
+                format!("{v}")
+            }
+        };
+        if fig.legend == Legend::Right {
+            mesh.x_labels(6);
+            if bars {
+                mesh.x_label_formatter(&whole);
+            } else {
+                mesh.x_label_formatter(&round);
+            }
+        }
+        mesh.draw().map_err(err)?;
         for (i, s) in panel.series.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
             // Thick lines on dense, jagged data draw miter spikes in plotters' bitmap backend.
@@ -121,6 +167,9 @@ where
                     .map_err(err)?,
                 Style::Points => chart
                     .draw_series(s.points.iter().map(|p| Circle::new(*p, 3, color.filled())))
+                    .map_err(err)?,
+                Style::Mark => chart
+                    .draw_series(s.points.iter().map(|p| Cross::new(*p, 6, BLACK.stroke_width(2))))
                     .map_err(err)?,
                 Style::Bar => {
                     let (x, lo) = s.points.first().copied().unwrap_or((0.0, 0.0));
@@ -137,14 +186,35 @@ where
                 .label(&s.name)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
         }
-        if panel.series.len() > 1 || panel.series.first().is_some_and(|s| s.name != panel.title) {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 11))
-                .draw()
-                .map_err(err)?;
+        match fig.legend {
+            Legend::Inside if labelled => {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 11))
+                    .draw()
+                    .map_err(err)?;
+            }
+            // plotters clamps what is drawn on a chart to its plotting area, so the
+            // legend beside it is drawn on the panel's own area.
+            Legend::Right if labelled => {
+                let (w, _) = area.dim_in_pixel();
+                let x = w as i32 - legend_width as i32;
+                for (i, s) in panel.series.iter().enumerate() {
+                    let y = 40 + 16 * i as i32;
+                    let color = Palette99::pick(i).to_rgba();
+                    match s.style {
+                        Style::Mark => area.draw(&Cross::new((x + 8, y), 5, BLACK.stroke_width(2))),
+                        Style::Bar | Style::Points => area.draw(&Rectangle::new([(x + 2, y - 5), (x + 14, y + 5)], color.filled())),
+                        Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))),
+                    }
+                    .map_err(err)?;
+                    area.draw(&Text::new(s.name.as_str(), (x + 22, y - 6), ("sans-serif", 12)))
+                        .map_err(err)?;
+                }
+            }
+            _ => {}
         }
     }
     root.present().map_err(err)?;
@@ -156,7 +226,9 @@ pub fn render(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, String> {
     register_font();
     let cols = fig.columns.max(1) as u32;
     let rows = fig.panels.len().div_ceil(cols as usize).max(1) as u32;
-    let size = (480 * cols.max(2), 320 * rows + 40);
+    // Room beside each panel for a legend that is kept off the data.
+    let panel_width = if fig.legend == Legend::Right { 620 } else { 480 };
+    let size = (panel_width * cols.max(2), 320 * rows + 40);
     let png = dir.join(format!("{}.png", fig.name));
     let svg = dir.join(format!("{}.svg", fig.name));
     draw(BitMapBackend::new(&png, size).into_drawing_area(), fig).map_err(|e| format!("{}: {e}", png.display()))?;

@@ -10,12 +10,15 @@
 //!   `*.thrust` against time (figure 9);
 //! - `signals`: every scalar signal against time, when none of the above applies.
 //!
+//! A plan file (`.json`, what `shipland plan` writes) is drawn by [`plan`] instead.
+//!
 //! A font is embedded (DejaVu Sans, `assets/fonts/`), so plotting needs no system
 //! font libraries.
 
 pub mod figure;
+pub mod plan;
 
-use figure::{Figure, Panel, Series, Style};
+use figure::{Figure, Legend, Panel, Series, Style};
 use shipland_framework::record::{Record, SignalInfo};
 use shipland_framework::value::{Value, ValueType};
 use std::path::{Path, PathBuf};
@@ -65,6 +68,7 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
             name: "trajectory".into(),
             title: "Trajectories".into(),
             columns: 3,
+            legend: Legend::Inside,
             panels,
         });
     }
@@ -95,6 +99,7 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
             name: "attitude".into(),
             title: "Euler angles".into(),
             columns: 1,
+            legend: Legend::Inside,
             panels,
         });
     }
@@ -133,6 +138,7 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
             name: "controls".into(),
             title: "Controls".into(),
             columns: 1,
+            legend: Legend::Inside,
             panels,
         });
     }
@@ -161,6 +167,7 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
                 name: "signals".into(),
                 title: "Signals".into(),
                 columns: if panels.len() > 4 { 2 } else { 1 },
+                legend: Legend::Inside,
                 panels,
             });
         }
@@ -216,9 +223,20 @@ fn vec3_pairs(record: &Record, name: &str, a: usize, b: usize) -> Vec<(f64, f64)
         .collect()
 }
 
-/// Draws every figure of the record at `run` (a run folder or record file) into
-/// `out` as `NAME.png` and `NAME.svg`; returns the files written.
+/// Draws every figure of the record at `run` (a run folder or record file), or of
+/// the plan file at `run` (`.json`), into `out` as `NAME.png` and `NAME.svg`;
+/// returns the files written.
 pub fn plot_run(run: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+    if run.is_file() && run.extension().is_some_and(|e| e == "json") {
+        let p = plan::read(run)?;
+        let stem = run.file_stem().map_or("plan".into(), |s| s.to_string_lossy().into_owned());
+        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        let mut written = Vec::new();
+        for f in &plan::figures_of_plan(&p, &stem) {
+            written.extend(figure::render(f, out)?);
+        }
+        return Ok(written);
+    }
     let record_path = if run.is_dir() {
         run.join("record")
     } else {

@@ -1,0 +1,98 @@
+//! Each UAV's least separation from the others, measured on a plan file's nodes.
+//!
+//! The motion is the one the planner documents (`shipland_planner::separation`):
+//! between nodes the cubic Hermite interpolant of positions and ground velocities;
+//! after the last node the straight follow-on at the arrival ground speed for
+//! `follow_on_m`; then the UAV has left (landed, or reached a coordinated point). A
+//! pair is sampled every `step_s` while both are flying, and not at all while both
+//! are within the coordinated point's exempt sphere. The planner's own report
+//! samples its finer internal samples (nodes and midpoints), so the two can differ
+//! by centimetres; this one needs nothing but the plan file.
+
+use shipland_planner::plan::{Node, UavPlan};
+
+type V3 = [f64; 3];
+
+/// The closest another UAV comes to one UAV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Closest {
+    /// The other UAV.
+    pub other: String,
+    /// When, s.
+    pub time_s: f64,
+    /// Their distance, m.
+    pub distance_m: f64,
+}
+
+fn norm(v: V3) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn hermite(a: &Node, b: &Node, t: f64) -> V3 {
+    let h = b.time_s - a.time_s;
+    if h <= 0.0 {
+        return a.position_m;
+    }
+    let s = ((t - a.time_s) / h).clamp(0.0, 1.0);
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+    std::array::from_fn(|i| {
+        h00 * a.position_m[i] + h10 * h * a.velocity_mps[i] + h01 * b.position_m[i] + h11 * h * b.velocity_mps[i]
+    })
+}
+
+/// Where `u` is at `t`, or `None` before its first node or once it has left.
+fn position(u: &UavPlan, t: f64) -> Option<V3> {
+    let (first, last) = (u.nodes.first()?, u.nodes.last()?);
+    if t < first.time_s {
+        return None;
+    }
+    if t <= last.time_s {
+        // The first node at or after t: it exists, t ≤ the last node's time.
+        return Some(match u.nodes.partition_point(|n| n.time_s < t) {
+            0 => first.position_m,
+            j => hermite(&u.nodes[j - 1], &u.nodes[j], t),
+        });
+    }
+    let speed = norm(last.velocity_mps);
+    let d = speed * (t - last.time_s);
+    (speed > 0.0 && d <= u.follow_on_m)
+        .then(|| std::array::from_fn(|i| last.position_m[i] + u.follow_on_direction[i] * d))
+}
+
+/// For each UAV (in the plan's order), the closest any other comes; `None` for a
+/// UAV alone. `exempt` is the coordinated point and its radius, if any.
+pub fn closest(uavs: &[UavPlan], step_s: f64, exempt: Option<(V3, f64)>) -> Vec<Option<Closest>> {
+    let mut best: Vec<Option<Closest>> = vec![None; uavs.len()];
+    let end = uavs
+        .iter()
+        .filter_map(|u| u.nodes.last().map(|n| n.time_s + u.follow_on_m / norm(n.velocity_mps).max(1e-9)))
+        .fold(0.0, f64::max);
+    let near = |p: V3| exempt.is_some_and(|(c, r)| norm([p[0] - c[0], p[1] - c[1], p[2] - c[2]]) <= r);
+    let samples = if step_s > 0.0 { (end / step_s).floor() as usize } else { 0 };
+    for k in 0..=samples {
+        let t = k as f64 * step_s;
+        let at: Vec<Option<V3>> = uavs.iter().map(|u| position(u, t)).collect();
+        for a in 0..uavs.len() {
+            for b in a + 1..uavs.len() {
+                let (Some(pa), Some(pb)) = (at[a], at[b]) else {
+                    continue;
+                };
+                if near(pa) && near(pb) {
+                    continue;
+                }
+                let d = norm([pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]]);
+                for (me, other) in [(a, b), (b, a)] {
+                    if best[me].as_ref().is_none_or(|c| d < c.distance_m) {
+                        best[me] = Some(Closest {
+                            other: uavs[other].name.clone(),
+                            time_s: t,
+                            distance_m: d,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    best
+}
