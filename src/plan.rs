@@ -59,16 +59,22 @@ pub fn load_problem(path: &Path) -> Result<Problem, Error> {
             let text = std::fs::read_to_string(path).unwrap_or_default();
             let src = SourceFile::new(path, text);
             let message = match shipland_framework::graph::file::ron_options().from_str::<Problem>(&src.text) {
-                Err(e) => ron_message(&src, &e),
-                Ok(_) => "the file changed while it was read".to_string(),
+                Err(e) => {
+                    let said = ron_message(&src, &e);
+                    match &e.code {
+                        ron::error::Error::MissingStructField { field, .. } => {
+                            format!("{said}: add `{field}: …` (a complete problem file: {SAMPLE})")
+                        }
+                        // The closest names are the fix.
+                        ron::error::Error::NoSuchStructField { .. } => {
+                            format!("{said} (a complete problem file: {SAMPLE})")
+                        }
+                        _ => format!("{said}: fix the RON there (a complete problem file: {SAMPLE})"),
+                    }
+                }
+                Ok(_) => "the file changed while it was read; run again".to_string(),
             };
-            Err(Error::invalid(
-                None,
-                format!(
-                    "{file}:{line}:{column}: {message}; fix the problem file there (every field is described in \
-                     `shipland_planner::problem`; {SAMPLE} is a complete one)"
-                ),
-            ))
+            Err(Error::invalid(None, format!("{file}:{line}:{column}: {message}")))
         }
         Err(e @ PlanError::Io { .. }) => Err(Error::invalid(None, e.to_string())),
         Err(e) => Err(Error::invalid(None, format!("{}: {e}", path.display()))),
@@ -123,12 +129,16 @@ pub fn run(problem_path: &Path, out: Option<PathBuf>, solver: Option<SolverChoic
         problem.solver.method = s.into();
     }
     let start = std::time::Instant::now();
-    let plan = shipland_planner::solve(&problem).map_err(|e| Error::invalid(None, format!("{}: {e}", problem_path.display())))?;
+    let plan = shipland_planner::solve(&problem)
+        .map_err(|e| Error::invalid(None, format!("{}: {e}", problem_path.display())))?;
     let wall = start.elapsed();
     let out = out.unwrap_or_else(|| default_out(problem_path));
     write_plan(&plan, problem_path, &out)?;
     print!("{}", summary(problem_path, &problem, &plan));
-    println!("  solve time {:.1} ms (wall clock; not in the plan file)", wall.as_secs_f64() * 1e3);
+    println!(
+        "  solve time {:.1} ms (wall clock; not in the plan file)",
+        wall.as_secs_f64() * 1e3
+    );
     println!("  plan: {}", out.display());
     if plan.feasible {
         Ok(ExitCode::SUCCESS)
@@ -155,7 +165,9 @@ pub fn summary(path: &Path, problem: &Problem, plan: &Plan) -> String {
     let (place, exempt) = match &problem.arrival {
         Arrival::Glideslope { .. } => ("glideslope top", None),
         Arrival::Coordinated {
-            point_m, exempt_radius_m, ..
+            point_m,
+            exempt_radius_m,
+            ..
         } => ("arrival point", Some((*point_m, *exempt_radius_m))),
     };
     let _ = writeln!(
@@ -170,14 +182,7 @@ pub fn summary(path: &Path, problem: &Problem, plan: &Plan) -> String {
     let _ = writeln!(
         s,
         "  {:<10} {:>5} {:>11} {:>9} {:>9} {:>10} {:>9}  closest other (every {} s)",
-        "UAV",
-        "order",
-        "arrival[s]",
-        "slot[s]",
-        "error[s]",
-        "flight[s]",
-        "path[m]",
-        problem.separation_step_s
+        "UAV", "order", "arrival[s]", "slot[s]", "error[s]", "flight[s]", "path[m]", problem.separation_step_s
     );
     let closest = separation::closest(&plan.uavs, problem.separation_step_s, exempt);
     let mut rows: Vec<(&shipland_planner::UavPlan, &Option<separation::Closest>)> =

@@ -35,7 +35,12 @@ fn hermite(a: &Node, b: &Node, t: f64) -> V3 {
     }
     let s = ((t - a.time_s) / h).clamp(0.0, 1.0);
     let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
     std::array::from_fn(|i| {
         h00 * a.position_m[i] + h10 * h * a.velocity_mps[i] + h01 * b.position_m[i] + h11 * h * b.velocity_mps[i]
     })
@@ -66,10 +71,18 @@ pub fn closest(uavs: &[UavPlan], step_s: f64, exempt: Option<(V3, f64)>) -> Vec<
     let mut best: Vec<Option<Closest>> = vec![None; uavs.len()];
     let end = uavs
         .iter()
-        .filter_map(|u| u.nodes.last().map(|n| n.time_s + u.follow_on_m / norm(n.velocity_mps).max(1e-9)))
+        .filter_map(|u| {
+            u.nodes
+                .last()
+                .map(|n| n.time_s + u.follow_on_m / norm(n.velocity_mps).max(1e-9))
+        })
         .fold(0.0, f64::max);
     let near = |p: V3| exempt.is_some_and(|(c, r)| norm([p[0] - c[0], p[1] - c[1], p[2] - c[2]]) <= r);
-    let samples = if step_s > 0.0 { (end / step_s).floor() as usize } else { 0 };
+    let samples = if step_s > 0.0 {
+        (end / step_s).floor() as usize
+    } else {
+        0
+    };
     for k in 0..=samples {
         let t = k as f64 * step_s;
         let at: Vec<Option<V3>> = uavs.iter().map(|u| position(u, t)).collect();

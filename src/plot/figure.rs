@@ -206,7 +206,9 @@ where
                     let color = Palette99::pick(i).to_rgba();
                     match s.style {
                         Style::Mark => area.draw(&Cross::new((x + 8, y), 5, BLACK.stroke_width(2))),
-                        Style::Bar | Style::Points => area.draw(&Rectangle::new([(x + 2, y - 5), (x + 14, y + 5)], color.filled())),
+                        Style::Bar | Style::Points => {
+                            area.draw(&Rectangle::new([(x + 2, y - 5), (x + 14, y + 5)], color.filled()))
+                        }
                         Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))),
                     }
                     .map_err(err)?;

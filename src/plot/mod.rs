@@ -229,7 +229,9 @@ fn vec3_pairs(record: &Record, name: &str, a: usize, b: usize) -> Vec<(f64, f64)
 pub fn plot_run(run: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     if run.is_file() && run.extension().is_some_and(|e| e == "json") {
         let p = plan::read(run)?;
-        let stem = run.file_stem().map_or("plan".into(), |s| s.to_string_lossy().into_owned());
+        let stem = run
+            .file_stem()
+            .map_or("plan".into(), |s| s.to_string_lossy().into_owned());
         std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
         let mut written = Vec::new();
         for f in &plan::figures_of_plan(&p, &stem) {

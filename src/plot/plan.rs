@@ -158,13 +158,10 @@ pub fn figures_of_plan(plan: &Plan, stem: &str) -> Vec<Figure> {
 
 /// Reads the plan file at `path`; refuses a .json that is not a plan.
 pub fn read(path: &Path) -> Result<Plan, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read the plan file: {e}", path.display()))?;
-    let plan = crate::plan::read_plan(&text).map_err(|e| {
-        format!(
-            "{}: not a plan file (`shipland plan` writes them): {e}",
-            path.display()
-        )
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read the plan file: {e}", path.display()))?;
+    let plan = crate::plan::read_plan(&text)
+        .map_err(|e| format!("{}: not a plan file (`shipland plan` writes them): {e}", path.display()))?;
     if plan.uavs.iter().all(|u| u.nodes.is_empty()) {
         return Err(format!("{}: the plan has no UAV with nodes to plot", path.display()));
     }
