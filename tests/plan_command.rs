@@ -153,6 +153,14 @@ fn an_infeasible_problem_exits_1_naming_the_constraint_and_its_excess() {
     let plan: Value = serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
     assert_eq!(plan["feasible"], Value::Bool(false));
     assert_eq!(plan["violations"][0]["constraint"], Value::String("Altitude".into()));
+    // Its figures say so.
+    let out = common::shipland(&["plot", &arg(&json_path)]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::text(&out.stderr));
+    let svg = std::fs::read_to_string(dir.join("low_ceiling_trajectory.svg")).unwrap();
+    assert!(
+        svg.contains("INFEASIBLE: violates its constraints"),
+        "the figure does not say it is infeasible"
+    );
 }
 
 /// Line and column (1-based) of the first occurrence of `needle` in `text`.
