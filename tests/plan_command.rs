@@ -296,3 +296,27 @@ fn plot_draws_a_plan_file() {
         "{err}"
     );
 }
+
+#[test]
+fn help_describes_plan_and_plot_of_a_plan() {
+    let top = common::text(&common::shipland(&["--help"]).stdout);
+    assert!(
+        top.lines()
+            .any(|l| l.trim_start().starts_with("plan ") && l.contains("Solve a planning problem")),
+        "{top}"
+    );
+    let help = common::text(&common::shipland(&["plan", "--help"]).stdout);
+    for a in [
+        "Usage: shipland plan [OPTIONS] <PROBLEM>",
+        "--out <OUT>",
+        "runs/plans/<problem file stem>.json",
+        "--solver <SOLVER>",
+        "nelder-mead",
+        "hooke-jeeves",
+        "Exit 0 for a feasible plan, 1 for an infeasible one",
+    ] {
+        assert!(help.contains(a), "`shipland plan --help` does not mention {a}:\n{help}");
+    }
+    let help = common::text(&common::shipland(&["plot", "--help"]).stdout);
+    assert!(help.contains("or a plan file (.json)"), "{help}");
+}

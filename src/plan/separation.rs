@@ -109,3 +109,87 @@ pub fn closest(uavs: &[UavPlan], step_s: f64, exempt: Option<(V3, f64)>) -> Vec<
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shipland_planner::plan::SpeedProfile;
+
+    /// A UAV in straight, level flight from `p0` at ground velocity `v` for 10 s,
+    /// then `follow_on_m` on along x.
+    fn straight(name: &str, p0: V3, v: V3, follow_on_m: f64) -> UavPlan {
+        let nodes = (0..=10)
+            .map(|k| {
+                let t = k as f64;
+                Node {
+                    tau_m: t,
+                    time_s: t,
+                    position_m: std::array::from_fn(|i| p0[i] + v[i] * t),
+                    velocity_mps: v,
+                    airspeed_mps: norm(v),
+                    airspeed_rate_mps2: 0.0,
+                    gamma_rad: 0.0,
+                    mu_rad: 0.0,
+                    phi_rad: 0.0,
+                    n_z: 1.0,
+                    n_x: 0.0,
+                    thrust_n: 0.0,
+                    delta_t: 0.0,
+                    lift_coefficient: 0.0,
+                }
+            })
+            .collect();
+        UavPlan {
+            name: name.into(),
+            landing_slot: 0,
+            arrival_time_s: 10.0,
+            slot_time_s: 10.0,
+            time_of_flight_s: 10.0,
+            path_length_m: 10.0 * norm(v),
+            fuel_kg: 0.0,
+            parameters: vec![],
+            tau_f_m: 10.0,
+            path_coefficients: [vec![], vec![], vec![]],
+            speed: SpeedProfile::Polynomial { coefficients: vec![] },
+            follow_on_direction: [1.0, 0.0, 0.0],
+            follow_on_speed_mps: norm(v),
+            follow_on_m,
+            nodes,
+        }
+    }
+
+    #[test]
+    fn converging_tracks_are_closest_where_geometry_says() {
+        // b closes on a at 5 m/s from 100 m: 50 m apart at t = 10 s, its last node.
+        let a = straight("a", [0.0, 0.0, 50.0], [10.0, 0.0, 0.0], 0.0);
+        let b = straight("b", [0.0, 100.0, 50.0], [10.0, -5.0, 0.0], 0.0);
+        let c = closest(&[a, b], 0.5, None);
+        let ca = c[0].as_ref().unwrap();
+        assert_eq!((ca.other.as_str(), ca.time_s), ("b", 10.0));
+        assert!((ca.distance_m - 50.0).abs() < 1e-9, "{ca:?}");
+        assert_eq!(c[1].as_ref().unwrap().other, "a");
+    }
+
+    #[test]
+    fn a_uav_that_has_left_is_not_counted_and_a_lone_uav_has_no_closest() {
+        // a stops at t = 10 s (no follow-on); b passes its last place at t = 20 s.
+        let a = straight("a", [0.0, 0.0, 50.0], [10.0, 0.0, 0.0], 0.0);
+        let b = straight("b", [-100.0, 0.0, 50.0], [10.0, 0.0, 0.0], 200.0);
+        let c = closest(&[a.clone(), b], 0.5, None);
+        assert!((c[0].as_ref().unwrap().distance_m - 100.0).abs() < 1e-9);
+        assert_eq!(closest(&[a], 0.5, None), vec![None]);
+    }
+
+    #[test]
+    fn pairs_both_inside_the_exempt_sphere_are_not_counted() {
+        // Two UAVs meeting at one point from opposite sides: exempt within 60 m of it.
+        let a = straight("a", [-100.0, 0.0, 50.0], [10.0, 0.0, 0.0], 0.0);
+        let b = straight("b", [100.0, 0.0, 50.0], [-10.0, 0.0, 0.0], 0.0);
+        let c = closest(&[a, b], 0.5, Some(([0.0, 0.0, 50.0], 60.0)));
+        // At t = 4 s each is 60 m out, both inside (the sphere is closed): the last
+        // pair counted is at 3.5 s, 130 m apart.
+        let ca = c[0].as_ref().unwrap();
+        assert_eq!(ca.time_s, 3.5, "{c:?}");
+        assert!((ca.distance_m - 130.0).abs() < 1e-9, "{c:?}");
+    }
+}
