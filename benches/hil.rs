@@ -38,17 +38,10 @@ fn single() -> u64 {
 fn run_side(model: Model, mut session: Session) -> u64 {
     session.connect(&model).expect("peer");
     let mut sim = Simulation::new(model);
-    loop {
-        match session.exchange(&mut sim).expect("exchange") {
-            Exchanged::Go => {}
-            Exchanged::PeerEnded(_) => break,
-        }
-        match sim.update(&mut NoObserver).expect("step") {
-            Some(reason) => {
-                session.finish(sim.step_index() - 1, &reason);
-                break;
-            }
-            None => {}
+    while let Exchanged::Go = session.exchange(&mut sim).expect("exchange") {
+        if let Some(reason) = sim.update(&mut NoObserver).expect("step") {
+            session.finish(sim.step_index() - 1, &reason);
+            break;
         }
     }
     sim.step_index()

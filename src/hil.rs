@@ -48,7 +48,7 @@ pub struct CommonArgs {
     /// Override a parameter: `component.parameter=value` (RON value); repeatable.
     #[arg(long = "set", value_name = "K=V")]
     sets: Vec<String>,
-    /// Stop at this time [s] instead of the graph's stop time.
+    /// Stop at this time, in seconds, instead of the graph's stop time.
     #[arg(long)]
     stop: Option<f64>,
     /// Pace the steps by the wall clock: 1.0 is real time, 2.0 twice as fast.

@@ -31,6 +31,9 @@ fn every_uav_of_a_calm_formation_lands_in_its_slot() {
                 "{graph}: uav{k} at the top at {arrived} s, slot {slot} s"
             );
             assert!(miss <= 5.0, "{graph}: uav{k} {miss} m from the top");
+            // The planner's own account of it, in summary.json.
+            let error = result_num(&r, "planner", &format!("uav{k}.slot_error_s"));
+            assert!(error.abs() <= 1.0, "{graph}: uav{k} {error} s off its slot");
             assert_eq!(
                 r[format!("net{k}")]["impact.captured"],
                 true,

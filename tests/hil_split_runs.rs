@@ -170,15 +170,18 @@ fn a_stray_sender_is_refused_and_changes_nothing() {
 
 #[test]
 fn a_real_time_run_reports_its_lateness() {
+    // 60 s of the sea-state-3 autoland (its UAV reaches the net at about 61 s), in
+    // real time: a minute of wall clock. The lateness figures are for the benchmark
+    // and the note; here only that they are there.
     let dir = scratch("hil_realtime");
     let r = shipland(&[
         "hil",
         "run",
-        "models/autoland_calm.ron",
+        "models/autoland_sea_state_3.ron",
         "--realtime",
         "1.0",
         "--stop",
-        "2",
+        "60",
         "--out",
         dir.to_str().unwrap(),
         "--force",
@@ -190,10 +193,10 @@ fn a_real_time_run_reports_its_lateness() {
         for k in ["p50_us", "p95_us", "p99_us", "max_us", "jitter_us"] {
             assert!(l[k].as_f64().is_some_and(|x| x >= 0.0), "{s}: {k} in {h}");
         }
-        assert_eq!(l["steps"], 201, "{s}");
-        // Paced: 2 s of simulated time took about 2 s.
+        assert_eq!(l["steps"], 6001, "{s}");
+        // Paced: 60 s of simulated time took about 60 s.
         let wall = json(&dir.join(s).join("summary.json"))["wall_time_s"].as_f64().unwrap();
-        assert!((1.9..4.0).contains(&wall), "{s}: {wall} s wall");
+        assert!((59.9..70.0).contains(&wall), "{s}: {wall} s wall");
     }
     assert!(text(&r.stdout).contains("lateness p50"), "{}", text(&r.stdout));
 }

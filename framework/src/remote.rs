@@ -86,7 +86,7 @@ pub struct SessionStats {
     pub realtime_factor: Option<f64>,
 }
 
-/// Percentiles of the steps' lateness [µs].
+/// Percentiles of the steps' lateness, in µs.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct Lateness {
     pub steps: u64,

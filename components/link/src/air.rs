@@ -68,7 +68,7 @@ pub struct AirLink {
     airspeed_cmd: OutputPort<f64>,
     cmd_seq: OutputPort<i64>,
     cut: OutputPort<bool>,
-    /// The block's period [ns].
+    /// The block's period \[ns\].
     period_ns: u64,
     state: AirState,
 }

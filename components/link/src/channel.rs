@@ -373,7 +373,7 @@ impl Component for RadioChannel {
     shipland_framework::state_in_field!(state);
 }
 
-/// The `q` quantile of a 1 ms histogram, as the lower edge of its bin [ms]: exact
+/// The `q` quantile of a 1 ms histogram, as the lower edge of its bin \[ms\]: exact
 /// when the channel's period is whole milliseconds, as every latency then is.
 fn percentile_ms(hist: &[u32], q: f64) -> Option<f64> {
     let total: u64 = hist.iter().map(|&c| c as u64).sum();

@@ -40,7 +40,7 @@ struct GroundState {
     /// `cmd_seq` of the last command sent.
     last_cmd_seq: i64,
     telemetry: Option<Telemetry>,
-    /// When the newest telemetry arrived [ns].
+    /// When the newest telemetry arrived \[ns\].
     telemetry_at_ns: u64,
 }
 

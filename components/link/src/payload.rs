@@ -25,11 +25,11 @@ pub struct PayloadError {
 /// The ground station's command to one autopilot.
 #[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Command {
-    /// Turn rate [rad/s].
+    /// Turn rate \[rad/s\].
     pub turn_rate: f32,
-    /// Climb rate [m/s].
+    /// Climb rate \[m/s\].
     pub climb_rate: f32,
-    /// Airspeed [m/s].
+    /// Airspeed \[m/s\].
     pub airspeed: f32,
     /// The path follower's command counter (a new command when it changes).
     pub cmd_seq: u32,
@@ -66,20 +66,20 @@ impl Command {
 /// One UAV's measurements and status, for the ground station.
 #[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Telemetry {
-    /// The DGPS fix in {U} [m].
+    /// The DGPS fix in {U} \[m\].
     pub gps_position: [f32; 3],
-    /// Instant of validity of the fix [ms].
+    /// Instant of validity of the fix \[ms\].
     pub gps_measured_at_ms: u32,
     /// The fix is valid.
     pub gps_valid: bool,
-    /// Barometric altitude [m].
+    /// Barometric altitude \[m\].
     pub baro_altitude: f32,
-    /// Measured airspeed [m/s].
+    /// Measured airspeed \[m/s\].
     pub airspeed: f32,
     /// The autopilot is in its lost-link mode.
     pub lost_link: bool,
     /// When this telemetry was sampled (the barometric altitude's and the
-    /// airspeed's instant) [ms].
+    /// airspeed's instant) \[ms\].
     pub sampled_at_ms: u32,
 }
 

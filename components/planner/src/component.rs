@@ -75,6 +75,8 @@ struct PlannerState {
     /// The plan (None until made, or when no plan was feasible).
     plan: Option<Plan>,
     planned: bool,
+    /// When each UAV's path follower captured the glideslope.
+    arrived: Vec<Option<f64>>,
 }
 
 /// Kind `formation_planner`; see the module doc.
@@ -83,6 +85,7 @@ struct PlannerState {
 /// |---|---|---|---|
 /// | in `positionK`, `measured_atK`, `validK` | the UAV's DGPS fix, as the ground station has it | `m`, `s`, `1` | no |
 /// | in `airspeedK` | `f64` | `m/s` | no |
+/// | in `segmentK` (optional, 0) | `i64` | `1` | no (its path follower's segment: the arrival is reported against the slot) |
 /// | in `p0`, `p_t`, `tangent`, `net_velocity`, `glideslope_valid`, `v_c` | the glideslope estimate | | no |
 /// | out `referenceK` | message `ReferencePoint` | `1` | from the state |
 /// | out `plan_valid` | `bool` | `1` | from the state |
@@ -94,6 +97,7 @@ pub struct FormationPlanner {
     measured_at: Vec<InputPort<f64>>,
     valid: Vec<InputPort<bool>>,
     airspeed: Vec<InputPort<f64>>,
+    segment: Vec<InputPort<i64>>,
     p0: InputPort<Vec3>,
     p_t: InputPort<Vec3>,
     tangent: InputPort<Vec3>,
@@ -141,11 +145,18 @@ impl Kind for FormationPlanner {
         let mut measured_at = Vec::new();
         let mut valid = Vec::new();
         let mut airspeed = Vec::new();
+        let mut segment = Vec::new();
         for k in 1..=n {
             position.push(b.input::<Vec3>(&format!("position{k}"), "m", "the UAV's DGPS fix"));
             measured_at.push(b.input::<f64>(&format!("measured_at{k}"), "s", "instant of validity of the fix"));
             valid.push(b.input::<bool>(&format!("valid{k}"), "1", "the fix is valid"));
             airspeed.push(b.input::<f64>(&format!("airspeed{k}"), "m/s", "the UAV's airspeed (telemetry)"));
+            segment.push(b.optional_input::<i64>(
+                &format!("segment{k}"),
+                "1",
+                "the UAV's path-following segment (2: on the glideslope), to report its arrival against its slot",
+                Value::I64(0),
+            ));
         }
         let p0 = b.input::<Vec3>("p0", "m", "the glideslope's top");
         let p_t = b.input::<Vec3>("p_t", "m", "the net's centre (the glideslope's end)");
@@ -161,6 +172,7 @@ impl Kind for FormationPlanner {
         Ok(Box::new(FormationPlanner {
             state: PlannerState {
                 tracks: vec![Track::default(); n],
+                arrived: vec![None; n],
                 ..PlannerState::default()
             },
             p,
@@ -170,6 +182,7 @@ impl Kind for FormationPlanner {
             measured_at,
             valid,
             airspeed,
+            segment,
             p0,
             p_t,
             tangent,
@@ -356,6 +369,11 @@ impl Component for FormationPlanner {
 
     fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
         let t = ctx.time_s();
+        for k in 0..self.segment.len() {
+            if self.state.arrived[k].is_none() && ctx.input(self.segment[k]) == 2 {
+                self.state.arrived[k] = Some(t);
+            }
+        }
         if self.state.planned {
             return Ok(());
         }
@@ -420,6 +438,16 @@ impl Component for FormationPlanner {
     }
 
     fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
+        // Each UAV's arrival at the glideslope's top (its capture, at the planner's
+        // rate) against its slot.
+        if let (Some(plan), Some(t0)) = (&self.state.plan, self.state.published_at) {
+            for (k, name) in self.names.iter().enumerate() {
+                if let (Some(t), Some(u)) = (self.state.arrived[k], plan.uavs.iter().find(|u| &u.name == name)) {
+                    ctx.report(&format!("{name}.arrived_s"), t);
+                    ctx.report(&format!("{name}.slot_error_s"), t - (t0 + u.slot_time_s));
+                }
+            }
+        }
         if !self.state.planned {
             ctx.report("feasible", false);
             ctx.report("violations", "never planned: a track or the glideslope was not ready");
