@@ -121,6 +121,16 @@ fn side_model(graph: &Path, which: Side, c: &CommonArgs) -> Result<Model, Error>
     let opts = LoadOptions::with_sets(c.seed, c.sets.clone());
     let flat = load_flat(graph, &registry, &opts)?;
     let mut part = side(&flat, which)?;
+    // What crosses the cut keeps the unit it has in the whole graph (a sum's output
+    // follows its inputs, which on one side alone come from outside).
+    let whole = build_with(flat, &registry, &opts)?;
+    let mut opts = opts;
+    for e in &part.inputs {
+        if let Some(s) = whole.signal(&e.name) {
+            opts.input_units
+                .insert(e.name.clone(), whole.signals[s].unit.to_string());
+        }
+    }
     if let Some(t) = c.stop {
         let mut stop = part.stop.clone().unwrap_or_default();
         stop.time_s = Some(t);

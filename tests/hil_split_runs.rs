@@ -265,3 +265,30 @@ fn sides_that_do_not_fit_are_refused_naming_why() {
     assert_eq!(g_out.code(), Some(2), "the ground station gave up too");
     let _ = &mut g;
 }
+
+#[test]
+fn any_graph_splits_where_a_state_cuts_it_and_nowhere_else() {
+    // The example signal chain cut after the sum: bit for bit the single run.
+    let g = "tests/graphs/good/split_signal_chain.ron";
+    let single = scratch("hil_chain_single");
+    assert!(
+        shipland(&["run", g, "--out", single.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let split = scratch("hil_chain_split");
+    let r = shipland(&["hil", "run", g, "--out", split.to_str().unwrap(), "--force"]);
+    assert!(r.status.success(), "{}{}", text(&r.stdout), text(&r.stderr));
+    same("smooth.*,area.*", &single, &split.join("ground"));
+    same("wave.*,scale.*,jitter.*,mix.*", &single, &split.join("vehicles"));
+    // Cut through a feedthrough path: refused before anything runs, naming it.
+    let r = shipland(&["hil", "run", "tests/graphs/bad_split_through_feedthrough.ron"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        text(&r.stderr).contains(
+            "the ground side's output mix.y depends on its input jitter.y within a step, so the two processes could not step at once; cut the graph where a block holds its output (a state), e.g. at the radio channel"
+        ),
+        "{}",
+        text(&r.stderr)
+    );
+}
