@@ -24,6 +24,7 @@ use shipland_framework::graph::describe;
 use shipland_framework::record::{Comparison, Record, compare, compare_signals, export_csv};
 use shipland_framework::registry::Registry;
 use shipland_framework::run::run_to_dir;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -303,6 +304,60 @@ fn print_campaign(dir: &Path, s: &shipland_framework::campaign::output::Campaign
     println!("  {}", dir.join("campaign.json").display());
 }
 
+/// What an autoland run's results say in words: for each net evaluation, whether
+/// the UAV landed; for each path follower, its approaches and wave-offs. A run
+/// that ends without a landing says so here (its exit code stays 0: the run
+/// itself went well).
+fn outcome_lines(results: &BTreeMap<String, BTreeMap<String, serde_json::Value>>) -> Vec<String> {
+    let mut lines = Vec::new();
+    for (path, res) in results {
+        let num = |k: &str| res.get(k).and_then(serde_json::Value::as_f64);
+        let yes = |k: &str| res.get(k).and_then(serde_json::Value::as_bool) == Some(true);
+        if res.contains_key("impact.captured") {
+            let m = |x: Option<f64>| x.map_or("?".into(), |v| format!("{v:.2}"));
+            lines.push(if yes("impact.captured") {
+                format!(
+                    "{path}: landed: captured {} m from the net's centre at t = {} s",
+                    m(num("impact.error_m")),
+                    m(num("impact.time_s"))
+                )
+            } else if yes("impact.crashed") {
+                format!("{path}: NOT landed: the UAV went into the sea")
+            } else if yes("impact.missed_plane") {
+                format!(
+                    "{path}: NOT landed: the UAV never reached the net (closest {} m)",
+                    m(num("impact.closest_approach_m"))
+                )
+            } else {
+                format!(
+                    "{path}: NOT landed: it met the net's plane {} m from its centre, outside the capture region",
+                    m(num("impact.error_m"))
+                )
+            });
+        }
+        if let Some(n) = num("approach.attempts") {
+            let waved = num("approach.wave_offs").unwrap_or(0.0);
+            let mut line = format!(
+                "{path}: {n} approach{}, {waved} wave-off{}",
+                plural(n, "es"),
+                plural(waved, "s")
+            );
+            if let Some(why) = res.get("approach.wave_off_reasons").and_then(serde_json::Value::as_str) {
+                line.push_str(&format!(" ({why})"));
+            }
+            if yes("approach.sent_away") {
+                line.push_str("; sent away after the last");
+            }
+            lines.push(line);
+        }
+    }
+    lines
+}
+
+fn plural(n: f64, ending: &str) -> &str {
+    if n == 1.0 { "" } else { ending }
+}
+
 /// `  record: DIR/record (N samples × M signals, sha256 …)`.
 fn print_record_line(r: &shipland_framework::run::RunResult) {
     let s = &r.summary;
@@ -372,6 +427,9 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 s.wall_time_s,
                 s.stop.time_s / s.wall_time_s.max(1e-9)
             );
+            for line in outcome_lines(&s.results) {
+                println!("  {line}");
+            }
             print_record_line(&r);
             for (path, res) in &s.results {
                 for (k, v) in res {

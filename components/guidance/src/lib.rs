@@ -23,6 +23,7 @@
 //! source.
 
 #![forbid(unsafe_code)]
+pub mod approach;
 pub mod control;
 pub mod estimation;
 pub mod geometry;
@@ -86,7 +87,18 @@ mod tests {
         let g = parses::<GlideslopeEstimator>();
         assert_eq!((g.gamma_deg, g.length_m), (6.0, 400.0));
         let p = parses::<PathFollower>();
-        assert_eq!(p.cut, control::CutRule::Distance(25.0));
+        assert_eq!(p.cut, control::CutRule::TimeToGo(1.2));
+        let a = &p.approach;
+        assert_eq!(
+            (a.closure.min_mps, a.closure.max_mps, a.closure.wave_off_below_mps),
+            (6.0, 12.0, 4.0)
+        );
+        assert_eq!((a.airspeed_min_of_v_c, a.airspeed_max_of_v_c), (0.885, 1.4));
+        assert_eq!(
+            (a.gates.len(), a.gates[0].to_go_m, a.gates[0].lateral_m),
+            (1, 150.0, 5.0)
+        );
+        assert_eq!((a.commit_distance_m, a.max_attempts), (100.0, 3));
         assert_eq!(p.phi_max_deg, 30.0);
         let n = parses::<NetImpact>();
         assert_eq!((n.net_width_m, n.net_height_m), (6.0, 4.0));

@@ -13,6 +13,7 @@
 //!   forms the UAV's position and velocity relative to the net, decides the
 //!   segment, and computes the next command (see [`crate::control`]).
 
+use crate::approach::{Approach, ApproachParams, Fly, GoAround, Leg, Situation, TrackWind, WaveOff};
 use crate::control::{CutRule, G, LateralDesign, LateralLaw, VerticalDesign, VerticalLaw};
 use crate::estimation::{CvFilter, TrackerParams};
 use crate::geometry::SerretFrenet;
@@ -21,7 +22,7 @@ use crate::turn_tracker::{TurnRateModel, TurnTracker, WindModel};
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{
-    Builder, Component, FinishCtx, InputPort, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
+    Builder, Component, FinishCtx, InputPort, LogLevel, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
 };
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -43,7 +44,7 @@ pub struct ReferenceTracking {
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PathFollowerParams {
-    /// When to cut the engine: `Distance(25.0)` or `TimeToGo(1.2)` (or `Never`).
+    /// When to cut the engine: `TimeToGo(1.2)` or `Distance(25.0)` (or `Never`).
     ///
     /// The distance to the net in m, or the time to go in s, within 0–10 000.
     #[schemars(extend("range" = "[0, 10000]"))]
@@ -77,6 +78,8 @@ pub struct PathFollowerParams {
     pub phi_max_deg: f64,
     /// How segment 1 tracks a planned reference trajectory.
     pub reference: ReferenceTracking,
+    /// The approach: closure speed, wave-off gates, go-around (see [`crate::approach`]).
+    pub approach: ApproachParams,
 }
 
 /// One command to the autopilot.
@@ -96,6 +99,30 @@ struct Diagnostics {
     relative_position: Vec3,
 }
 
+/// The glideslope's inputs at one instant.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+struct Glide {
+    t_s: f64,
+    p_t: Vector3<f64>,
+    p0: Vector3<f64>,
+    tangent: Vector3<f64>,
+    v_net: Vector3<f64>,
+    v_c: f64,
+}
+
+impl Glide {
+    /// The same glideslope carried to `t` with the net's velocity.
+    fn at(&self, t: f64) -> Glide {
+        let shift = self.v_net * (t - self.t_s);
+        Glide {
+            t_s: t,
+            p_t: self.p_t + shift,
+            p0: self.p0 + shift,
+            ..*self
+        }
+    }
+}
+
 /// What the follower remembers between steps.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 struct FollowerState {
@@ -111,8 +138,18 @@ struct FollowerState {
     altitude: Option<CvFilter>,
     /// That instant [s] (the step's time when `baro_age` is 0).
     altitude_at: f64,
-    /// 0 before guiding, 1 segment 1, 2 the glideslope.
+    /// 0 before guiding, 1 segment 1, 2 the glideslope, 3 going around.
     segment: i64,
+    /// The ground station's estimate of the wind along the line flown.
+    wind: TrackWind,
+    /// The approach being flown, and its gates.
+    approach: Approach,
+    /// The go-around being flown, if any.
+    go_around: Option<GoAround>,
+    /// Every wave-off so far.
+    wave_offs: Vec<WaveOff>,
+    /// The last valid glideslope, for a wave-off when it stops being valid.
+    last_glide: Option<Glide>,
     /// Where segment 1's straight line starts, relative to the net's centre [m].
     start_relative: Option<Vector3<f64>>,
     /// ∫ y dt [m s] and ∫ e dt [m s].
@@ -141,7 +178,10 @@ struct FollowerState {
 /// So r = p̂_UAV − p_t and w = v̂_UAV − v_net. The lines move with the net, so
 /// **relative** velocity is what changes the cross-track and vertical errors,
 /// and w is used for them. The along-track speed is left to the autopilot's
-/// airspeed loop: `airspeed_cmd` = v_c (air-relative, est.).
+/// airspeed loop: `airspeed_cmd` is v_c (air-relative), moved as little as keeps
+/// the closure speed on the net inside the approach's band, with the ground
+/// station's own wind estimate from the telemetered `airspeed`
+/// ([`crate::approach`]; v_c itself when no airspeed comes).
 ///
 /// # Segments
 /// - 0: waiting for a valid glideslope and a first UAV fix (no command: the
@@ -157,6 +197,12 @@ struct FollowerState {
 ///   point on the glideslope has passed its top, s* = Tᵀ(p − p_t) + d ≥ 0
 ///   (the paper's s*, section IV), evaluated relative to the net. A UAV that starts past the
 ///   top goes to segment 2 at once.
+/// - 3: **going around**, after a wave-off (a gate failed, the closure speed out
+///   of reach, or on the glideslope a net estimate or a UAV measurement not valid
+///   or too old): the breakaway turn, the leg back beside the glideslope, the
+///   turn in, then segment 1 again for the next approach (`attempt` + 1); after
+///   the last attempt the leg back goes on (the UAV is sent away). See
+///   [`crate::approach`].
 ///
 /// Limits: the lateral law assumes the UAV heads roughly along its line (it
 /// controls the cross-track error and its rate, not the heading); a start
@@ -174,7 +220,12 @@ struct FollowerState {
 ///
 /// **Engine cut**, in segment 2 only: `cut` becomes true, and stays true, when
 /// the rule holds for the along-track distance to the net −Tᵀ r and the closure
-/// speed Tᵀ w.
+/// speed Tᵀ w. After the cut the approach is no longer waved off.
+///
+/// **Results** (at the end): `approach.attempts`, `approach.wave_offs`,
+/// `approach.wave_off_reasons` (each with its approach and time),
+/// `approach.sent_away`, and the last capture's `capture_time_s` and
+/// `capture_distance_to_top_m`.
 ///
 /// # Ports
 /// | port | type | unit | rate | feedthrough |
@@ -190,17 +241,20 @@ struct FollowerState {
 /// | in `baro_altitude` | `f64` | `m` | the block's (the UAV's `barometer`) | no |
 /// | in `baro_valid` (optional, true) | `bool` | `1` | any (false until the first telemetry arrives over a link) | no |
 /// | in `baro_age` (optional, 0) | `f64` | `s` | any (over a link: since the telemetry was sampled) | no |
+/// | in `airspeed` (optional, 0: none) | `f64` | `m/s` | any (the UAV's, telemetered) | no |
 /// | in `reference` (optional, no plan) | message `ReferencePoint` | `1` | any | no |
 /// | out `turn_rate_cmd` | `f64` | `rad/s` | the block's | no (computed at the previous step) |
 /// | out `climb_rate_cmd` | `f64` | `m/s` | the block's | no |
 /// | out `airspeed_cmd` | `f64` | `m/s` | the block's | no |
 /// | out `cmd_seq` | `i64` | `1` | the block's | no (+1 per command, 0 before the first) |
 /// | out `cut` | `bool` | `1` | the block's | no (latched) |
-/// | out `segment` | `i64` | `1` | the block's | no |
+/// | out `segment` | `i64` | `1` | the block's | no (0 waiting, 1, 2, 3 going around) |
 /// | out `along_track_to_net` | `f64` | `m` | the block's | no |
 /// | out `p_e` | `Vec3` | `m` | the block's | no |
 /// | out `v_e` | `Vec3` | `m/s` | the block's | no |
 /// | out `relative_position` | `Vec3` | `m` | the block's | no (r, estimated) |
+/// | out `attempt` | `i64` | `1` | the block's | no (1 the first approach) |
+/// | out `wind_along` | `f64` | `m/s` | the block's | no (along the line flown, + with it; 0 before any airspeed) |
 ///
 /// # Example
 /// A UAV 5 m left of a glideslope heading East is told to turn right:
@@ -238,6 +292,7 @@ pub struct PathFollower {
     vertical: VerticalLaw,
     tan_phi_max: f64,
     reference: ReferenceTracking,
+    approach: ApproachParams,
     dt: f64,
     state: FollowerState,
     inputs: Inputs,
@@ -257,6 +312,7 @@ struct Inputs {
     baro_altitude: InputPort<f64>,
     baro_valid: InputPort<bool>,
     baro_age: InputPort<f64>,
+    airspeed: InputPort<f64>,
     reference: InputPort<Message>,
 }
 
@@ -271,6 +327,8 @@ struct Outputs {
     p_e: OutputPort<Vec3>,
     v_e: OutputPort<Vec3>,
     relative_position: OutputPort<Vec3>,
+    attempt: OutputPort<i64>,
+    wind_along: OutputPort<f64>,
 }
 
 /// Most modelled turn-rate steps kept: 60 s at 20 Hz.
@@ -306,6 +364,7 @@ impl Kind for PathFollower {
         let lateral = LateralLaw::new(&p.lateral);
         let vertical = VerticalLaw::new(&p.vertical);
         let phi_max = p.phi_max_deg;
+        p.approach.check()?;
         let none = ReferencePoint::from_fields(&[]).to_value();
         let inputs = Inputs {
             p_t: b.input::<Vec3>("p_t", "m", "the net's estimated centre (glideslope.p_t)"),
@@ -330,6 +389,12 @@ impl Kind for PathFollower {
                 "how old baro_altitude is at this instant (0: measured now)",
                 Value::F64(0.0),
             ),
+            airspeed: b.optional_input::<f64>(
+                "airspeed",
+                "m/s",
+                "the UAV's airspeed, telemetered (0: none; then no wind estimate, and v_c is commanded)",
+                Value::F64(0.0),
+            ),
             reference: b.optional_input_of::<Message>(
                 "reference",
                 ValueType::Message(reference::message_type()),
@@ -344,7 +409,7 @@ impl Kind for PathFollower {
             airspeed_cmd: b.output::<f64>("airspeed_cmd", "m/s", "airspeed asked of the autopilot"),
             cmd_seq: b.output::<i64>("cmd_seq", "1", "command counter (+1 per command)"),
             cut: b.output::<bool>("cut", "1", "engine cut, latched"),
-            segment: b.output::<i64>("segment", "1", "0 waiting, 1 segment 1, 2 glideslope"),
+            segment: b.output::<i64>("segment", "1", "0 waiting, 1 segment 1, 2 glideslope, 3 going around"),
             along_track_to_net: b.output::<f64>(
                 "along_track_to_net",
                 "m",
@@ -353,6 +418,16 @@ impl Kind for PathFollower {
             p_e: b.output::<Vec3>("p_e", "m", "position error in the Serret-Frenet frame"),
             v_e: b.output::<Vec3>("v_e", "m/s", "velocity error in the Serret-Frenet frame"),
             relative_position: b.output::<Vec3>("relative_position", "m", "the UAV relative to the net, estimated"),
+            attempt: b.output::<i64>(
+                "attempt",
+                "1",
+                "the approach being flown (1 the first; +1 per go-around)",
+            ),
+            wind_along: b.output::<f64>(
+                "wind_along",
+                "m/s",
+                "the ground station's estimate of the wind along the line flown, + with the flight (0 before any)",
+            ),
         };
         Ok(Box::new(PathFollower {
             cut_rule: p.cut,
@@ -365,6 +440,7 @@ impl Kind for PathFollower {
             vertical,
             tan_phi_max: math::tan(phi_max.to_radians()),
             reference: p.reference,
+            approach: p.approach,
             dt: b.dt_s(),
             state: FollowerState {
                 uav: None,
@@ -374,6 +450,11 @@ impl Kind for PathFollower {
                 captured_at: None,
                 plan_airspeed: None,
                 segment: 0,
+                wind: TrackWind::default(),
+                approach: Approach::first(),
+                go_around: None,
+                wave_offs: Vec::new(),
+                last_glide: None,
                 start_relative: None,
                 lateral_integral: 0.0,
                 vertical_integral: 0.0,
@@ -496,15 +577,14 @@ impl PathFollower {
         })
     }
 
-    /// The next command from the inputs at `t`, or `None` while guidance cannot start.
-    fn guide(&mut self, ctx: &UpdateCtx<'_>) -> Result<Option<(Command, Diagnostics)>, StepError> {
+    /// The glideslope at `t`: the inputs when valid (and whether they were); else,
+    /// once guiding, the last valid one carried along with the net; `None` before.
+    fn glide(&mut self, ctx: &UpdateCtx<'_>) -> Result<Option<(Glide, bool)>, StepError> {
         let i = &self.inputs;
         let t = ctx.time_s();
-        let (Some(track), Some(alt)) = (self.state.uav, self.state.altitude) else {
-            return Ok(None);
-        };
         if !ctx.input(i.glideslope_valid) {
-            return Ok(None);
+            let s = &self.state;
+            return Ok(s.last_glide.filter(|_| s.segment > 0).map(|g| (g.at(t), false)));
         }
         let (p_t, p0, tangent, v_net) = (
             ctx.input(i.p_t),
@@ -518,23 +598,49 @@ impl PathFollower {
                 "the glideslope's outputs are not finite: check the glideslope".into(),
             ));
         }
-        let Some(glide) = SerretFrenet::along(tangent.into()) else {
+        let g = Glide {
+            t_s: t,
+            p_t: p_t.into(),
+            p0: p0.into(),
+            tangent: tangent.into(),
+            v_net: v_net.into(),
+            v_c,
+        };
+        self.state.last_glide = Some(g);
+        Ok(Some((g, true)))
+    }
+
+    /// The next command from the inputs at `t`, or `None` while guidance cannot start.
+    fn guide(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<Option<(Command, Diagnostics)>, StepError> {
+        let (airspeed_in, reference_in) = (self.inputs.airspeed, self.inputs.reference);
+        let t = ctx.time_s();
+        let (Some(track), Some(alt)) = (self.state.uav, self.state.altitude) else {
+            return Ok(None);
+        };
+        let Some((g, glide_valid)) = self.glide(ctx)? else {
+            return Ok(None);
+        };
+        let Some(glide) = SerretFrenet::along(g.tangent) else {
             return Err(StepError(format!(
-                "the glideslope's tangent {tangent:?} has no horizontal direction: check the glideslope"
+                "the glideslope's tangent {:?} has no horizontal direction: check the glideslope",
+                g.tangent
             )));
         };
-        let (p_t, p0, v_net) = (Vector3::from(p_t), Vector3::from(p0), Vector3::from(v_net));
+        let v_c = g.v_c;
         let (ph, vh) = track.at(t, &self.state.turns);
-        let alt = alt.at(t - self.state.altitude_at);
-        let (uav_p, uav_v) = (ph.push(alt[0]), vh.push(alt[1]));
+        let alt_now = alt.at(t - self.state.altitude_at);
+        let (uav_p, uav_v) = (ph.push(alt_now[0]), vh.push(alt_now[1]));
         // Relative to the net: the stabilised net has no vertical velocity.
-        let r = uav_p - p_t;
-        let w = uav_v - v_net;
-        let r0 = p0 - p_t;
+        let r = uav_p - g.p_t;
+        let w = uav_v - g.v_net;
+        let r0 = g.p0 - g.p_t;
         let length = r0.norm();
+        let t_h = glide.t.xy().normalize();
+        let to_go = -glide.t.dot(&r);
+        let airspeed = ctx.input(airspeed_in);
         // s* ≥ 0: the nearest point on the glideslope has passed its top.
         let captured = glide.t.dot(&r) + length >= 0.0;
-        let mut plan = ReferencePoint::from_fields(ctx.input(i.reference));
+        let mut plan = ReferencePoint::from_fields(ctx.input(reference_in));
         let s = &mut self.state;
         // The planned airspeed, led by the autopilot's airspeed response.
         if plan.valid && plan.airspeed > 0.0 {
@@ -551,18 +657,29 @@ impl PathFollower {
             s.segment = 1;
             s.start_relative = Some(r);
         }
+        // Going around: its legs, until it hands over to a new approach.
+        if let Some(mut go) = s.go_around {
+            let fly = go.step(&self.approach.go_around, r, uav_v.xy(), r0, t_h);
+            s.go_around = Some(go);
+            if !matches!(fly, Fly::Approach) {
+                return Ok(Some(self.go_around_command(fly, glide, r, w, v_c, to_go)));
+            }
+            self.start_approach(r);
+        }
+        let s = &mut self.state;
         // A UAV on a planned segment 1 is captured when its plan ends there (a
         // planned path may pass beside the top on its way).
         if s.segment == 1 && captured && !plan.valid {
             s.segment = 2;
             s.captured_at = Some((t, (r - r0).norm()));
         }
+        let planned = s.segment == 1 && plan.valid;
         let one = if s.segment == 1 {
             self.segment_one(t, v_c, (r, w), r0, plan, (uav_p, uav_v))
         } else {
             None
         };
-        let target = match one {
+        let mut target = match one {
             Some(target) => target,
             None => {
                 // Segment 2, or a segment-1 line of no length (started at p0).
@@ -580,9 +697,68 @@ impl PathFollower {
                 }
             }
         };
+        // The airspeed that keeps the closure on the net in its band (a plan
+        // gives its own).
+        let line_h = target.frame.t.xy().try_normalize(1e-9).unwrap_or(t_h);
+        // The wind along it, from the airspeed the UAV telemeters and its track
+        // (once the tracker knows the UAV's velocity to 1 m/s).
+        let velocity_known = track.p[(2, 2)] + track.p[(3, 3)] < 1.0;
+        if airspeed.is_finite() && airspeed > 1.0 && velocity_known {
+            let tau = self.approach.wind_tau_s;
+            self.state
+                .wind
+                .update(line_h, uav_v.xy(), airspeed, uav_v.z, self.dt, tau);
+        }
+        let (band_airspeed, reach) = Approach::airspeed(&self.approach, v_c, line_h, g.v_net.xy(), &self.state.wind);
+        if !planned {
+            target.airspeed = band_airspeed;
+        }
         let f = target.frame;
         let mut errors = f.errors(target.p_line, target.p, target.w, v_c);
         errors.v_e.x = v_c - f.t.dot(&uav_v);
+        // Whether this approach can still succeed.
+        let s = &mut self.state;
+        if !s.cut {
+            let on_slope = s.segment == 2;
+            let age = |since: f64| t - since;
+            let max_age = self.approach.max_estimate_age_s;
+            let invalid = if !on_slope {
+                None
+            } else if !glide_valid {
+                Some("the net estimate is not valid (the glideslope has no valid DGPS of the net)".to_string())
+            } else if age(track.t_s) > max_age {
+                Some(format!(
+                    "the UAV's DGPS fix is {:.1} s old, beyond {max_age} s",
+                    age(track.t_s)
+                ))
+            } else if age(s.altitude_at) > max_age {
+                Some(format!(
+                    "the UAV's barometric altitude is {:.1} s old, beyond {max_age} s",
+                    age(s.altitude_at)
+                ))
+            } else {
+                None
+            };
+            let now = Situation {
+                to_go_m: on_slope.then_some(to_go),
+                lateral_m: -errors.p_e[1],
+                vertical_m: -errors.p_e[2],
+                reachable_closure_mps: reach,
+                top_airspeed_mps: self.approach.airspeed_max_of_v_c * v_c,
+                invalid,
+            };
+            if let Some(reason) = s.approach.check(&self.approach, &now) {
+                self.wave_off(ctx, reason);
+                let s = &mut self.state;
+                let mut go = s.go_around.unwrap_or(GoAround {
+                    leg: Leg::Breakaway,
+                    leaving: false,
+                });
+                let fly = go.step(&self.approach.go_around, r, uav_v.xy(), r0, t_h);
+                s.go_around = Some(go);
+                return Ok(Some(self.go_around_command(fly, glide, r, w, v_c, to_go)));
+            }
+        }
         let s = &mut self.state;
         let u = target.airspeed.max(1.0);
         let r_max = G * self.tan_phi_max / u;
@@ -599,7 +775,6 @@ impl PathFollower {
         );
         s.lateral_integral = lat_next;
         s.vertical_integral = vert_next;
-        let to_go = -glide.t.dot(&r);
         if s.segment == 2 && !s.cut && self.cut_rule.cuts(to_go, glide.t.dot(&w)) {
             s.cut = true;
         }
@@ -617,6 +792,103 @@ impl PathFollower {
             },
         )))
     }
+
+    /// Ends the approach being flown for `reason`: a go-around, or, after the
+    /// last attempt, the UAV sent away.
+    fn wave_off(&mut self, ctx: &mut UpdateCtx<'_>, reason: String) {
+        let s = &mut self.state;
+        let (attempt, most) = (s.approach.attempt, self.approach.max_attempts);
+        let leaving = attempt >= most;
+        let next = if leaving {
+            format!("that was the last of max_attempts {most}: the UAV is sent away")
+        } else {
+            format!("going around for approach {}", attempt + 1)
+        };
+        ctx.log(
+            LogLevel::Info,
+            format!("approach {attempt} waved off: {reason}; {next}"),
+        );
+        s.wave_offs.push(WaveOff {
+            time_s: ctx.time_s(),
+            attempt,
+            reason,
+        });
+        s.go_around = Some(GoAround {
+            leg: Leg::Breakaway,
+            leaving,
+        });
+        s.segment = 3;
+        s.lateral_integral = 0.0;
+        s.vertical_integral = 0.0;
+    }
+
+    /// A go-around hands over to a new approach from `r`: segment 1, a straight
+    /// line to the glideslope's top.
+    fn start_approach(&mut self, r: Vector3<f64>) {
+        let s = &mut self.state;
+        s.go_around = None;
+        s.approach = Approach {
+            attempt: s.approach.attempt + 1,
+            next_gate: 0,
+        };
+        s.segment = 1;
+        s.start_relative = Some(r);
+        s.lateral_integral = 0.0;
+        s.vertical_integral = 0.0;
+    }
+
+    /// The command for one leg of a go-around: a turn at the bank limit holding a
+    /// height, or a line relative to the net; at the approach airspeed v_c.
+    fn go_around_command(
+        &mut self,
+        fly: Fly,
+        glide: SerretFrenet,
+        r: Vector3<f64>,
+        w: Vector3<f64>,
+        v_c: f64,
+        to_go: f64,
+    ) -> (Command, Diagnostics) {
+        let u = v_c.max(1.0);
+        let r_max = G * self.tan_phi_max / u;
+        let s = &mut self.state;
+        let level = SerretFrenet::along(Vector3::new(glide.t.x, glide.t.y, 0.0)).unwrap_or(glide);
+        let (f, p_line, turn) = match fly {
+            Fly::Line { p_line, direction } => (SerretFrenet::along(direction).unwrap_or(level), p_line, None),
+            Fly::Turn { turn_rate_sign, height } => {
+                (level, Vector3::new(r.x, r.y, height), Some(turn_rate_sign * r_max))
+            }
+            // Not reached (a new approach starts instead): wings level.
+            Fly::Approach => (level, r, Some(0.0)),
+        };
+        let errors = f.errors(p_line, r, w, v_c);
+        let turn_rate = match turn {
+            Some(rate) => rate,
+            None => {
+                let (rate, next) =
+                    self.lateral
+                        .command(-errors.p_e[1], -errors.v_e[1], s.lateral_integral, u, r_max, self.dt);
+                s.lateral_integral = next;
+                rate
+            }
+        };
+        let (climb_rate, next) = self
+            .vertical
+            .command(&f, -errors.p_e[2], w, 0.0, s.vertical_integral, self.dt);
+        s.vertical_integral = next;
+        (
+            Command {
+                turn_rate,
+                climb_rate,
+                airspeed: v_c,
+            },
+            Diagnostics {
+                p_e: errors.p_e.into(),
+                v_e: errors.v_e.into(),
+                along_track_to_net: to_go,
+                relative_position: r.into(),
+            },
+        )
+    }
 }
 
 impl Component for PathFollower {
@@ -632,6 +904,8 @@ impl Component for PathFollower {
         ctx.set(o.p_e, s.diagnostics.p_e);
         ctx.set(o.v_e, s.diagnostics.v_e);
         ctx.set(o.relative_position, s.diagnostics.relative_position);
+        ctx.set(o.attempt, i64::from(s.approach.attempt));
+        ctx.set(o.wind_along, s.wind.along_mps.unwrap_or(0.0));
         Ok(())
     }
 
@@ -662,10 +936,22 @@ impl Component for PathFollower {
     /// When and how far from the glideslope's top (both as the ground station
     /// estimates them) the UAV was captured.
     fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
-        if let Some((t, d)) = self.state.captured_at {
+        let s = &self.state;
+        if let Some((t, d)) = s.captured_at {
             ctx.report("capture_time_s", t);
             ctx.report("capture_distance_to_top_m", d);
         }
+        ctx.report("approach.attempts", s.approach.attempt);
+        ctx.report("approach.wave_offs", s.wave_offs.len());
+        if !s.wave_offs.is_empty() {
+            let reasons: Vec<String> = s
+                .wave_offs
+                .iter()
+                .map(|w| format!("approach {} at {:.1} s: {}", w.attempt, w.time_s, w.reason))
+                .collect();
+            ctx.report("approach.wave_off_reasons", reasons.join("; "));
+        }
+        ctx.report("approach.sent_away", s.go_around.is_some_and(|g| g.leaving));
     }
 
     shipland_framework::state_in_field!(state);

@@ -30,6 +30,12 @@ struct Sim {
     /// Positions every 1 ms (for the fixes' instants of validity).
     history: Vec<Vector3<f64>>,
     plan: Option<ReferencePoint>,
+    /// The UAV flies the commanded airspeed through the autopilot's 3 s loop and
+    /// telemeters it (else it keeps its airspeed and sends none).
+    telemetry: bool,
+    /// Added to the fixes while the UAV is on its first approach within this
+    /// distance of the net (a fault of the fixes, to be waved off).
+    fix_fault: Option<(f64, Vector3<f64>)>,
 }
 
 const SUB: f64 = 0.001;
@@ -49,6 +55,8 @@ impl Sim {
             wind,
             history: vec![p],
             plan: None,
+            telemetry: false,
+            fix_fault: None,
         }
     }
 
@@ -75,19 +83,33 @@ impl Sim {
         h.set_input("v_c", Value::F64(20.0)).unwrap();
         let t_m = ((t - 0.12 + 1e-9) / 0.2).floor() * 0.2;
         if t_m >= 0.0 {
-            let fix = self.history[(t_m / SUB).round() as usize];
+            let mut fix = self.history[(t_m / SUB).round() as usize];
+            if let Some((within, offset)) = self.fix_fault {
+                let r = fix - (self.net0 + Vector3::x() * (self.net_v * t_m));
+                let first = matches!(h.output("attempt"), Ok(Value::I64(1)));
+                if first && r.x < 0.0 && -r.x < within {
+                    fix += offset;
+                }
+            }
             h.set_input("gps_position", Value::Vec3(fix.into())).unwrap();
             h.set_input("gps_valid", Value::Bool(true)).unwrap();
             h.set_input("gps_measured_at", Value::F64(t_m)).unwrap();
         }
         h.set_input("baro_altitude", Value::F64(self.p.z)).unwrap();
+        if self.telemetry {
+            h.set_input("airspeed", Value::F64(self.airspeed)).unwrap();
+        }
         if let Some(plan) = self.plan {
             h.set_input("reference", plan.to_value()).unwrap();
         }
         h.step().unwrap();
         let (r_cmd, c_cmd) = (self.f64("turn_rate_cmd"), self.f64("climb_rate_cmd"));
         let seq = self.i64("cmd_seq");
+        let v_cmd = self.f64("airspeed_cmd");
         for _ in 0..50 {
+            if seq > 0 && self.telemetry {
+                self.airspeed = v_cmd + (self.airspeed - v_cmd) * math::exp(-SUB / 3.0);
+            }
             if seq > 0 {
                 let (a, b) = (math::exp(-SUB / 0.7), math::exp(-SUB / 0.3));
                 self.r = r_cmd + (self.r - r_cmd) * a;
@@ -355,4 +377,102 @@ fn bad_parameters_are_refused_by_name() {
     );
     let e = err("(cut: Metres(25.0))");
     assert!(e.contains("Metres"), "{e}");
+}
+
+#[test]
+fn steaming_into_a_headwind_the_airspeed_keeps_the_closure_and_the_uav_lands() {
+    // 10 m/s of wind from dead ahead against the ship's 10 m/s: at the nominal
+    // 20 m/s the UAV would close on the net at 0 m/s. With its airspeed
+    // telemetered, the ground station estimates the wind and raises the airspeed
+    // to keep the closure at the band's low end (6 m/s: 26 m/s of airspeed).
+    let mut sim = Sim::new("()", [-45.0 - 692.82, -100.0, 109.0], 0.0, 10.0, [-10.0, 0.0]);
+    sim.telemetry = true;
+    let (lat, ver) = sim.fly_to_the_net(400.0);
+    eprintln!("headwind: impact lateral {lat} m, vertical {ver} m at {} s", sim.t());
+    assert!(lat.abs() < 0.05 && ver.abs() < 0.05, "impact at {lat}, {ver} m");
+    let w = sim.f64("wind_along");
+    assert!((w + 10.0).abs() < 0.1, "wind estimated as {w} m/s along the glideslope");
+    assert!((sim.airspeed - 26.0).abs() < 0.2, "flew at {} m/s", sim.airspeed);
+    assert_eq!(sim.i64("attempt"), 1);
+    // Without the airspeed the follower would not know: at 20 m/s it never arrives.
+    let mut stuck = Sim::new("()", [-45.0 - 692.82, -100.0, 109.0], 0.0, 10.0, [-10.0, 0.0]);
+    for _ in 0..(120 * 20) {
+        stuck.step();
+    }
+    assert!(stuck.relative().x < -400.0, "closed to {:?}", stuck.relative());
+}
+
+#[test]
+fn a_gate_waves_off_and_the_go_around_brings_the_uav_back_to_land() {
+    // On the first approach the fixes jump 8 m to the left inside 160 m of the
+    // net: at the 150 m gate the ground station sees 8 m of cross-track error,
+    // beyond its 5 m, and waves off. The go-around flies clear of the net (the UAV
+    // never meets its plane), and the second approach, with good fixes, lands.
+    let mut sim = Sim::new("()", [-45.0 - 692.82, -100.0, 109.0], 0.0, 10.0, [0.0, 0.0]);
+    sim.fix_fault = Some((160.0, Vector3::new(0.0, 8.0, 0.0)));
+    let mut lowest = f64::INFINITY;
+    let mut saw_going_around = false;
+    let (lat, ver) = loop {
+        let (t0, r0) = (sim.t(), sim.relative());
+        sim.step();
+        let r1 = sim.relative();
+        if sim.i64("segment") == 3 {
+            lowest = lowest.min(sim.p.z);
+            saw_going_around = true;
+        }
+        if let Some(c) = crossing(t0, -r0.x, (-r0.y, r0.z), sim.t(), -r1.x, (-r1.y, r1.z)) {
+            break (c.lateral_m, c.vertical_m);
+        }
+        assert!(sim.t() < 600.0, "no landing by 600 s");
+    };
+    eprintln!(
+        "after a go-around: impact {lat}, {ver} m at {} s, lowest {lowest} m",
+        sim.t()
+    );
+    assert!(saw_going_around);
+    assert_eq!(sim.i64("attempt"), 2, "landed on the second approach");
+    assert!(lat.abs() < 0.05 && ver.abs() < 0.05, "impact at {lat}, {ver} m");
+    // The go-around climbs from where it began, 150 m before the net on the
+    // glideslope (9 + 150 tan 6° = 24.8 m).
+    assert!(lowest > 24.0, "down to {lowest} m while going around");
+    let results = sim.h.finish().clone();
+    assert_eq!(results["approach.attempts"], 2);
+    assert_eq!(results["approach.wave_offs"], 1);
+    let why = results["approach.wave_off_reasons"].as_str().unwrap().to_string();
+    assert!(
+        why.starts_with("approach 1 at ")
+            && why.contains(": gate at 150 m to go: cross-track error ")
+            && why.ends_with(" m beyond ±5 m"),
+        "{why}"
+    );
+    assert_eq!(results["approach.sent_away"], false);
+}
+
+#[test]
+fn after_the_last_attempt_the_uav_is_sent_away() {
+    // One approach at most: the first wave-off sends the UAV away; it never
+    // meets the net's plane and keeps flying away from the net.
+    let mut sim = Sim::new(
+        "(approach: (max_attempts: 1))",
+        [-45.0 - 692.82, -100.0, 109.0],
+        0.0,
+        10.0,
+        [0.0, 0.0],
+    );
+    sim.fix_fault = Some((160.0, Vector3::new(0.0, -8.0, 0.0)));
+    for _ in 0..(300 * 20) {
+        let (t0, r0) = (sim.t(), sim.relative());
+        sim.step();
+        let r1 = sim.relative();
+        assert!(
+            crossing(t0, -r0.x, (-r0.y, r0.z), sim.t(), -r1.x, (-r1.y, r1.z)).is_none(),
+            "met the net's plane at {} s",
+            sim.t()
+        );
+    }
+    assert_eq!(sim.i64("segment"), 3);
+    assert!(sim.relative().x < -2000.0, "still at {:?}", sim.relative());
+    let results = sim.h.finish().clone();
+    assert_eq!(results["approach.attempts"], 1);
+    assert_eq!(results["approach.sent_away"], true);
 }
