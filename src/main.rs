@@ -12,6 +12,7 @@
 )]
 
 mod campaign;
+mod envelope;
 mod fmu;
 mod hil;
 mod plan;
@@ -226,6 +227,14 @@ enum Command {
         #[command(subcommand)]
         command: fmu::FmuCommand,
     },
+    /// A campaign over the operating envelope, cell by cell: capture rate (within the
+    /// allowed approaches, and on the first), wave-offs and median miss per wind
+    /// direction, wind speed and sea state, as a table, DIR/envelope.{csv,json} and
+    /// polar figures DIR/envelope.{png,svg}.
+    ///
+    /// The cells are the values the campaign drew for the parameters named by
+    /// --direction, --speed and --sea (see models/autoland_envelope.ron).
+    Envelope(envelope::EnvelopeArgs),
     /// Hardware in the loop: a graph's ground station and vehicles in two processes
     /// joined by UDP, in lockstep (the same records as one process) or paced by the
     /// wall clock.
@@ -604,6 +613,10 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
         }
         Command::Fmu { command } => fmu::dispatch(command),
         Command::Hil { command } => hil::dispatch(command),
+        Command::Envelope(a) => {
+            envelope::run(&a)?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Kinds { kind, plugins } => {
             let mut reg = registry();
             let here = std::env::current_dir().unwrap_or_default();
