@@ -37,11 +37,31 @@ const MAX_PLOTTED: usize = 20_000;
 
 /// Draws `impacts.{png,svg}` from the rows: the net's outline, the capture region,
 /// the impacts captured and not.
+/// How many times the path follower of the UAV that net evaluation `who` judged
+/// waved off: the one whose name ends in the same number (`net3` → `guidance3`),
+/// or the only one.
+fn wave_offs_of(results: &std::collections::BTreeMap<String, serde_json::Value>, who: &str) -> f64 {
+    let digits = |s: &str| s.chars().rev().take_while(char::is_ascii_digit).collect::<String>();
+    let keys: Vec<(&String, &serde_json::Value)> = results
+        .iter()
+        .filter(|(k, _)| k.ends_with(".approach.wave_offs"))
+        .collect();
+    let pick = if keys.len() == 1 {
+        keys.first()
+    } else {
+        keys.iter()
+            .find(|(k, _)| digits(k.trim_end_matches(".approach.wave_offs")) == digits(who))
+    };
+    pick.and_then(|(_, v)| v.as_f64()).unwrap_or(0.0)
+}
+
 fn plot_impacts(dir: &Path, files: &[PathBuf]) -> Result<(), Error> {
     let index = rows::scan(files, |_| {})?;
     let n = index.len();
     let step = n.div_ceil(MAX_PLOTTED).max(1);
-    let (mut caught, mut missed) = (Vec::new(), Vec::new());
+    // Captured on the first approach, after a go-around; missed with no wave-off,
+    // missed after one (the UAV went around and still missed).
+    let (mut caught, mut caught_late, mut missed, mut missed_waved) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut w, mut h, mut b) = (None, None, None);
     let mut k = 0usize;
     index.for_each_in_order(|r: Row| {
@@ -60,15 +80,17 @@ fn plot_impacts(dir: &Path, files: &[PathBuf]) -> Result<(), Error> {
             w = w.or(get("net_width_m").and_then(|v| v.as_f64()));
             h = h.or(get("net_height_m").and_then(|v| v.as_f64()));
             b = b.or(get("wing_span_m").and_then(|v| v.as_f64()));
-            if get("captured").and_then(|v| v.as_bool()) == Some(true) {
-                caught.push((x, y));
-            } else {
-                missed.push((x, y));
+            let waved = wave_offs_of(&r.results, who) > 0.0;
+            match (get("captured").and_then(|v| v.as_bool()) == Some(true), waved) {
+                (true, false) => caught.push((x, y)),
+                (true, true) => caught_late.push((x, y)),
+                (false, false) => missed.push((x, y)),
+                (false, true) => missed_waved.push((x, y)),
             }
         }
         Ok(())
     })?;
-    if caught.is_empty() && missed.is_empty() {
+    if caught.is_empty() && caught_late.is_empty() && missed.is_empty() && missed_waved.is_empty() {
         return Ok(());
     }
     let (w, h) = (w.unwrap_or(6.0), h.unwrap_or(4.0));
@@ -85,17 +107,21 @@ fn plot_impacts(dir: &Path, files: &[PathBuf]) -> Result<(), Error> {
             style: Style::Line,
         });
     }
-    let shown = caught.len() + missed.len();
-    series.push(Series {
-        name: format!("captured ({})", caught.len()),
-        points: caught,
-        style: Style::Points,
-    });
-    series.push(Series {
-        name: format!("not captured ({})", missed.len()),
-        points: missed,
-        style: Style::Points,
-    });
+    let shown = caught.len() + caught_late.len() + missed.len() + missed_waved.len();
+    for (name, points) in [
+        ("captured on the first approach", caught),
+        ("captured after a go-around", caught_late),
+        ("missed, no wave-off", missed),
+        ("missed after a wave-off", missed_waved),
+    ] {
+        if !points.is_empty() || name.starts_with("captured on") || name.starts_with("missed, no") {
+            series.push(Series {
+                name: format!("{name} ({})", points.len()),
+                points,
+                style: Style::Points,
+            });
+        }
+    }
     let thinned = if step > 1 {
         format!(", every {step}th run drawn")
     } else {
@@ -105,7 +131,7 @@ fn plot_impacts(dir: &Path, files: &[PathBuf]) -> Result<(), Error> {
         name: "impacts".into(),
         title: format!("Impact points on the net ({shown} that crossed its plane{thinned})"),
         columns: 1,
-        legend: Legend::Inside,
+        legend: Legend::Right,
         panels: vec![Panel {
             title: "net, seen from the approaching UAV".into(),
             x_label: "lateral [m]".into(),

@@ -19,6 +19,11 @@ fn an_envelope_campaign_is_tabled_cell_by_cell() {
         dir.to_str().unwrap(),
     ]);
     assert!(r.status.success(), "{}", text(&r.stderr));
+    // The campaign's impact plot tells captures, misses and wave-offs apart.
+    let impacts = std::fs::read_to_string(dir.join("impacts.svg")).unwrap();
+    for legend in ["captured on the first approach (", "missed, no wave-off ("] {
+        assert!(impacts.contains(legend), "impacts.svg lacks `{legend}`");
+    }
     let r = shipland(&["envelope", dir.to_str().unwrap()]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     let out = text(&r.stdout);

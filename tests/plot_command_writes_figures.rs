@@ -39,3 +39,32 @@ fn plot_of_a_missing_run_is_a_clear_error() {
     let err = common::text(&out.stderr);
     assert!(err.starts_with("error: target/no-such-run"), "{err}");
 }
+
+#[test]
+fn an_autoland_run_gets_its_approach_in_the_nets_frame_and_the_net_at_impact() {
+    let dir = common::scratch("plot_autoland");
+    let run = dir.join("run");
+    let out = common::shipland(&["run", "models/autoland_calm.ron", "--out", run.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    let out = common::shipland(&["plot", run.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    let svg = |name: &str| std::fs::read_to_string(run.join(format!("{name}.svg"))).unwrap();
+    // The last 150 m: both errors, the capture region from summary.json (net 6 m
+    // wide, span 2.4 m: ±1.8 m; 4 m high: ±2 m) and the engine cut, 1.2 s of
+    // ≈ 9.8 m/s before the net.
+    let a = svg("approach");
+    for text in [
+        "lateral (starboard +) error",
+        "vertical, from the glideslope (up +) error",
+        "captured within ±1.8 m",
+        "captured within ±2 m",
+        "engine cut, 1",
+    ] {
+        assert!(a.contains(text), "approach.svg lacks `{text}`");
+    }
+    // The trajectory figure draws the net where the UAV met it.
+    assert!(
+        svg("trajectory").contains("net at impact, t = 57.5"),
+        "no net outline at the impact"
+    );
+}

@@ -4,7 +4,12 @@
 //! lay the figure out as panels → draw it once per backend. Figures:
 //! - `trajectory`: every `*.position` and `*.net_center` (Vec3 \[m\]) in three projections — top view
 //!   (East–North), side view (East–Up) and front view (North–Up) — like the paper's
-//!   figure 8;
+//!   figure 8; with the net's outline at the impact where the record holds its
+//!   corners (`*.net_p1`, `*.net_p2`), legends beside the panels;
+//! - `approach`: the last 150 m before the net in the net's own frame, from a
+//!   `net_impact` block's `plane_distance`, `lateral` and `vertical` (the truth):
+//!   lateral and vertical error against the distance to go, with the capture region
+//!   at the net (from the run's `summary.json`) and the engine cut (`*.cut`) marked;
 //! - `attitude`: every `*.euler` (Vec3 \[rad\]) in degrees against time;
 //! - `controls`: bank `*.phi`, load factor `*.n_z`, throttle `*.delta_t` and thrust
 //!   `*.thrust` against time (figure 9);
@@ -64,11 +69,24 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
                     .collect(),
             })
             .collect();
+        let mut panels: Vec<Panel> = panels;
+        if let Some((t, p1, p2)) = net_at_impact(record) {
+            for (panel, (_, a, b, _, _)) in panels.iter_mut().zip(views.iter()) {
+                // A vertical net's projection: the box its diagonal corners span
+                // (exact for a net square to the view, close under roll).
+                let (x0, x1, y0, y1) = (p1[*a], p2[*a], p1[*b], p2[*b]);
+                panel.series.push(Series {
+                    name: format!("net at impact, t = {t:.2} s"),
+                    points: vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+                    style: Style::Line,
+                });
+            }
+        }
         figs.push(Figure {
             name: "trajectory".into(),
             title: "Trajectories".into(),
             columns: 3,
-            legend: Legend::Inside,
+            legend: Legend::Right,
             panels,
         });
     }
@@ -175,6 +193,164 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
     figs
 }
 
+/// The instant of the impact (the first sample where a `*.impact` is true, else
+/// the record's last) and the net's diagonal corners then.
+fn net_at_impact(record: &Record) -> Option<(f64, [f64; 3], [f64; 3])> {
+    let name = |suffix: &str| {
+        record
+            .signals()
+            .map(|(_, s)| s)
+            .find(|s| s.name.ends_with(suffix) && s.ty == ValueType::Vec3)
+            .map(|s| s.name.clone())
+    };
+    let (n1, n2) = (name(".net_p1")?, name(".net_p2")?);
+    let (c1, c2) = (record.series(&n1)?, record.series(&n2)?);
+    let impact = record
+        .signals()
+        .map(|(_, s)| s)
+        .find(|s| s.name.ends_with(".impact") && s.ty == ValueType::Bool)
+        .and_then(|s| record.series(&s.name))
+        .and_then(|v| {
+            v.into_iter()
+                .find(|(_, x)| matches!(x, Value::Bool(true)))
+                .map(|(t, _)| t)
+        });
+    let t = impact.or_else(|| c1.last().map(|(t, _)| *t))?;
+    let at = |c: &[(shipland_framework::time::Time, &Value)]| {
+        c.iter().rev().find(|(ti, _)| *ti <= t).and_then(|(_, v)| match v {
+            Value::Vec3(p) => Some(*p),
+            _ => None,
+        })
+    };
+    Some((t.as_secs_f64(), at(&c1)?, at(&c2)?))
+}
+
+/// What the approach figure needs from a run's results: the capture region's
+/// half-width and half-height \[m\].
+pub struct CaptureRegion {
+    pub half_width_m: f64,
+    pub half_height_m: f64,
+}
+
+/// The capture region from a run's `summary.json`, when it has a net's results.
+pub fn capture_region(run_dir: &Path) -> Option<CaptureRegion> {
+    let text = std::fs::read_to_string(run_dir.join("summary.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let res = v["results"].as_object()?;
+    res.values().find_map(|r| {
+        let g = |k: &str| r.get(k).and_then(|x| x.as_f64());
+        let (w, h) = (g("impact.net_width_m")?, g("impact.net_height_m")?);
+        let b = g("impact.wing_span_m").unwrap_or(0.0);
+        Some(CaptureRegion {
+            half_width_m: 0.5 * (w - b),
+            half_height_m: 0.5 * h,
+        })
+    })
+}
+
+/// The last 150 m before the net, in its frame (module doc).
+pub fn approach_figure(record: &Record, region: Option<&CaptureRegion>) -> Option<Figure> {
+    let net = record
+        .signals()
+        .map(|(_, s)| s)
+        .find(|s| s.name.ends_with(".plane_distance") && s.ty == ValueType::F64)
+        .map(|s| owner(&s.name))?;
+    let d = scalar_vs_time(record, &format!("{net}.plane_distance"));
+    let lat = scalar_vs_time(record, &format!("{net}.lateral"));
+    let mut ver = scalar_vs_time(record, &format!("{net}.vertical"));
+    // Vertically, the error from the glideslope the ground station flew (its
+    // `*.tangent`, recorded with the net's samples), where there is one: the height
+    // above the net's centre less d tan γ.
+    let tangent = record
+        .signals()
+        .map(|(_, s)| s)
+        .find(|s| s.name.ends_with(".tangent") && s.ty == ValueType::Vec3)
+        .and_then(|s| record.series(&s.name))
+        .filter(|t| t.len() == d.len());
+    let from_slope = tangent.is_some();
+    if let Some(t) = tangent {
+        for (k, (_, v)) in t.iter().enumerate() {
+            if let Value::Vec3(u) = v {
+                let h = u[0].hypot(u[1]);
+                if h > 1e-9 {
+                    ver[k].1 -= d[k].1 * (-u[2] / h);
+                }
+            }
+        }
+    }
+    if d.len() != lat.len() || d.len() != ver.len() || d.is_empty() {
+        return None;
+    }
+    // The final stretch within 150 m: from the end back while in [−0.5, 150] m.
+    let end = d.len();
+    let mut start = end;
+    while start > 0 && (-0.5..=150.0).contains(&d[start - 1].1) {
+        start -= 1;
+    }
+    if end - start < 2 {
+        return None;
+    }
+    let cut_at = record
+        .signals()
+        .map(|(_, s)| s)
+        .find(|s| s.name.ends_with(".cut") && s.ty == ValueType::Bool)
+        .and_then(|s| record.series(&s.name))
+        .and_then(|v| {
+            v.into_iter()
+                .find(|(_, x)| matches!(x, Value::Bool(true)))
+                .map(|(t, _)| t.as_secs_f64())
+        });
+    let panel = |what: &str, values: &[(f64, f64)], half: Option<f64>| {
+        // Left to right into the net: x = −(distance to go).
+        let points: Vec<(f64, f64)> = (start..end).map(|k| (-d[k].1, values[k].1)).collect();
+        let mut series = vec![Series {
+            name: "the UAV (truth)".into(),
+            points,
+            style: Style::Line,
+        }];
+        if let Some(h) = half {
+            series.push(Series {
+                name: format!("captured within ±{h} m"),
+                points: vec![(0.0, -h), (0.0, h)],
+                style: Style::Bar,
+            });
+        }
+        if let Some(tc) = cut_at
+            && let Some(k) = (start..end).find(|&k| d[k].0 >= tc - 1e-9)
+        {
+            series.push(Series {
+                name: format!("engine cut, {:.1} m to go", d[k].1),
+                points: vec![(-d[k].1, values[k].1)],
+                style: Style::Mark,
+            });
+        }
+        Panel {
+            title: format!("{what} error"),
+            x_label: "along the approach [m], the net's plane at 0".into(),
+            y_label: format!("{what} [m]"),
+            series,
+        }
+    };
+    Some(Figure {
+        name: "approach".into(),
+        title: format!("The last 150 m, in the net's frame ({net})"),
+        columns: 1,
+        legend: Legend::Right,
+        panels: vec![
+            panel("lateral (starboard +)", &lat, region.map(|r| r.half_width_m)),
+            panel(
+                if from_slope {
+                    "vertical, from the glideslope (up +)"
+                } else {
+                    "vertical, above the net's centre"
+                },
+                &ver,
+                region.map(|r| r.half_height_m),
+            ),
+        ],
+    })
+}
+
 /// `uav1/airframe.position` → `uav1/airframe`.
 fn owner(name: &str) -> String {
     name.rsplit_once('.').map_or(name, |(a, _)| a).to_string()
@@ -245,7 +421,9 @@ pub fn plot_run(run: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
         run.to_path_buf()
     };
     let record = Record::open(&record_path).map_err(|e| e.to_string())?;
-    let figs = figures_of(&record);
+    let mut figs = figures_of(&record);
+    let region = record_path.parent().and_then(capture_region);
+    figs.extend(approach_figure(&record, region.as_ref()));
     if figs.is_empty() {
         return Err(format!(
             "{}: the record holds no signal to plot; record some with `record: [(signals: [\"*\"])]`",
