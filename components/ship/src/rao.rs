@@ -51,9 +51,26 @@
 //! H_φ = −i k_y · sin(k_y B/2)/(k_y B/2) / [(1 − Λ²) + 2 i ζφ Λ],   Λ = ωe/ωφ   [rad/m]
 //! ```
 //!
+//! # Sway and yaw: the water's horizontal motion (est.)
+//! A hull in waves long against its beam moves sideways with the water it
+//! displaces. The water's horizontal displacement under ζ = Re(a e^{iθ}) is
+//! Re(i a k̂ e^{kz} e^{iθ}) (deep water, along the direction of travel k̂);
+//! taken at half the draft, across the ship (y, to port) and averaged over its
+//! length as heave is, and its rotation along the ship (∂/∂x of the sway, like
+//! pitch from the elevation):
+//!
+//! ```text
+//! H_y = i (k_y/k) · e^{−kT/2} · sin σ/σ                          sway, to port [m/m]
+//! H_ψ = (k_x k_y/k) · e^{−kT/2} · 3 (sin σ − σ cos σ)/σ³          yaw, bow to port [rad/m]
+//! ```
+//!
+//! A kinematic estimate: no sway or yaw dynamics (added mass, damping, the
+//! rudder's course keeping, which the ship kind models apart), so it overstates
+//! the sway of waves near the hull's own scale and leaves out the drift.
+//!
 //! # Limits
 //! Linear, deep water, long-crested waves; heave and pitch uncoupled (a symmetric
-//! box), no surge, sway or yaw. The box hull (block coefficient 1, where a
+//! box), no surge; sway and yaw kinematic (above). The box hull (block coefficient 1, where a
 //! frigate's is ≈ 0.5) is JMO's crudest case: it misplaces the heave and pitch
 //! resonance and damping somewhat. Roll has
 //! linear damping only and full wave-slope excitation (no Smith effect, radiation
@@ -143,6 +160,10 @@ pub struct Raos {
     pub roll: Complex64,
     /// Pitch, bow up \[rad/m\].
     pub pitch: Complex64,
+    /// Sway, to port \[m/m\].
+    pub sway: Complex64,
+    /// Yaw, bow to port (counter-clockwise) \[rad/m\].
+    pub yaw: Complex64,
 }
 
 /// A hull ready to respond (see the module doc for the equations).
@@ -194,10 +215,15 @@ impl Hull {
         let lambda = w.omega_e / self.omega_roll;
         let roll_dyn = Complex64::new(1.0 - lambda * lambda, 2.0 * self.p.roll_damping_ratio * lambda);
         let slope = Complex64::new(0.0, -w.k_y * sinc(0.5 * w.k_y * b));
+        // The water's sideways motion at half the draft (module doc).
+        let across = if k > 0.0 { w.k_y / k } else { 0.0 };
+        let mid_depth = math::exp(-0.5 * k * t);
         Raos {
             heave,
             roll: slope / roll_dyn,
             pitch,
+            sway: Complex64::new(0.0, across * mid_depth * sinc(sigma)),
+            yaw: Complex64::new(w.k_x * across * mid_depth * pitch_average(sigma), 0.0),
         }
     }
 }
@@ -286,6 +312,32 @@ mod tests {
                 let roll = excitation.re * math::cos(theta) - excitation.im * math::sin(theta);
                 assert!((roll - slope_y).abs() < 1e-3 * w.k, "{from_deg}: {roll} vs {slope_y}");
             }
+        }
+    }
+
+    #[test]
+    fn in_long_beam_waves_the_hull_sways_with_the_water_and_yaws_with_its_shear() {
+        // A 2 km wave from the starboard beam: the water under the hull moves to
+        // port and back by the wave's amplitude (e^{−kT/2} ≈ 0.99), a quarter period
+        // ahead of the elevation; a beam sea turns no part of the ship more than
+        // another, so no yaw. From 45° the yaw is the sway's gradient along the ship.
+        let hull = frigate();
+        let w = EncounteredWave::new(0.175, math::FRAC_PI_2, 0.0);
+        let r = hull.raos(&w);
+        assert!(
+            (r.sway.im - 1.0).abs() < 0.02 && r.sway.re.abs() < 1e-15,
+            "{:?}",
+            r.sway
+        );
+        assert!(r.yaw.norm() < 1e-15);
+        let w = EncounteredWave::new(0.175, math::FRAC_PI_4, 0.0);
+        let r = hull.raos(&w);
+        for theta in [0.3, 1.9, 4.0] {
+            // Sway at ship point x: Re(H_y e^{i(θ − k_x x)}) in the long-wave limit.
+            let sway_at = |x: f64| (r.sway * Complex64::from_polar(1.0, theta - w.k_x * x)).re;
+            let gradient = (sway_at(1.0) - sway_at(-1.0)) / 2.0;
+            let yaw = (r.yaw * Complex64::from_polar(1.0, theta)).re;
+            assert!((yaw - gradient).abs() < 0.01 * w.k, "{yaw} vs {gradient}");
         }
     }
 

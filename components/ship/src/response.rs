@@ -54,6 +54,10 @@ pub struct ResponseTerm {
     pub roll: Complex64,
     /// a_j H_θ \[rad\].
     pub pitch: Complex64,
+    /// a_j H_y \[m\] (zero when the ship's waves leave the plane alone).
+    pub sway: Complex64,
+    /// a_j H_ψ \[rad\].
+    pub yaw: Complex64,
 }
 
 impl ResponseTerm {
@@ -67,6 +71,17 @@ impl ResponseTerm {
             heave: r.heave.scale(amplitude_m),
             roll: r.roll.scale(amplitude_m),
             pitch: r.pitch.scale(amplitude_m),
+            sway: r.sway.scale(amplitude_m),
+            yaw: r.yaw.scale(amplitude_m),
+        }
+    }
+
+    /// The same term without its sway and yaw.
+    pub fn without_plane_motion(self) -> ResponseTerm {
+        ResponseTerm {
+            sway: Complex64::new(0.0, 0.0),
+            yaw: Complex64::new(0.0, 0.0),
+            ..self
         }
     }
 }
@@ -83,6 +98,11 @@ pub struct Motion {
     pub roll: f64,
     /// Pitch θ, bow up \[rad\].
     pub pitch: f64,
+    /// Sway to port \[m\] and its rate \[m/s\].
+    pub sway: f64,
+    pub sway_rate: f64,
+    /// Yaw from the waves, bow to port \[rad\].
+    pub yaw: f64,
 }
 
 impl Motion {
@@ -96,6 +116,10 @@ impl Motion {
         self.heave_rate -= term.omega_e * heave.im;
         self.roll += (term.roll * phasor).re;
         self.pitch += (term.pitch * phasor).re;
+        let sway = term.sway * phasor;
+        self.sway += sway.re;
+        self.sway_rate -= term.omega_e * sway.im;
+        self.yaw += (term.yaw * phasor).re;
     }
 }
 

@@ -50,6 +50,24 @@ pub struct ShipParams {
     pub net: NetParams,
     /// The sea state.
     pub sea: SeaParams,
+    /// The ship's motion in the horizontal plane: sway and yaw.
+    pub plane: PlaneMotion,
+}
+
+/// Sway and yaw: from the waves, and from the course keeping in a seaway.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneMotion {
+    /// Sway and yaw from the waves ([`crate::rao`]); false leaves the waves only
+    /// heave, roll and pitch.
+    pub waves: bool,
+    /// Amplitude of the course-keeping yaw oscillation in a seaway (0: none; none
+    /// in calm water).
+    #[schemars(extend("unit" = "deg", "range" = "[0, 20]"))]
+    pub course_keeping_amplitude_deg: f64,
+    /// Period of the course-keeping oscillation.
+    #[schemars(extend("unit" = "s", "range" = "(0, 1000]"))]
+    pub course_keeping_period_s: f64,
 }
 
 impl ShipParams {
@@ -111,9 +129,16 @@ struct ShipState {
 ///   frequency ωe = ω − ω² U cos β / g, β = π − χ.
 /// - **Motions**: heave and pitch from the closed-form RAOs of Jensen, Mansour &
 ///   Olsen (2004) for a box hull; roll as a damped oscillator (period Tφ, damping
-///   ζφ) driven by the mean wave slope across the waterline ([`crate::rao`],
-///   which states the equations and their limits). Surge, sway and yaw are not
-///   modelled: yaw is the course.
+///   ζφ) driven by the mean wave slope across the waterline; sway and yaw with the
+///   water's horizontal motion (`plane.waves`; [`crate::rao`] states the
+///   equations and their limits). Surge is not modelled.
+/// - **Course keeping**: in a seaway (Hs > 0) the ship's autopilot holds its course
+///   within an oscillation ψ_k(t) = A sin(2π t/T_k + φ_k) (`plane.course_keeping_*`,
+///   A ≈ 1–2°, T_k ≈ the roll period: Fossen, *Handbook of Marine Craft
+///   Hydrodynamics and Motion Control*, est.; φ_k from the ship's stream
+///   `course_keeping`), and the centre of gravity swings across the track with
+///   it: y_k = −U A T_k/(2π) cos(2π t/T_k + φ_k) (small angles; 0.37 m at 10 m/s,
+///   1.5°, 9 s). The net turns and moves sideways with both.
 /// - **Net**: a W × H rectangle across the ship, its centre `net.aft_of_cg_m` aft
 ///   of the centre of gravity and `net.deck_above_cg_m + net.center_above_deck_m`
 ///   above it ([`crate::net`]); every point moves rigidly:
@@ -124,7 +149,8 @@ struct ShipState {
 ///
 /// # Signs (CONVENTIONS.md)
 /// {U} x East, y North, z Up; roll positive starboard side down, pitch positive
-/// bow up, yaw = course from East counter-clockwise, wrapped to (−π, π].
+/// bow up, yaw = the course from East counter-clockwise plus the waves' yaw and
+/// the course keeping's (exactly the course in calm water), wrapped to (−π, π].
 ///
 /// # Ports
 /// No inputs. Every output is a function of the time alone, written in `output`;
@@ -144,9 +170,10 @@ struct ShipState {
 /// | out `net_altitude`   | `f64`  | m     | the block's rate | — |
 ///
 /// `position`: the centre of gravity in {U}. `velocity`: its velocity in {U}
-/// (course and speed, plus the heave rate). `euler`: (roll, pitch, yaw).
-/// `wave_elevation`: the sea surface at the centre of gravity, for checks and
-/// plots. `net_p1`, `net_p2`: the DGPS antennas at the net's lower starboard and
+/// (course and speed, plus the sway and heave rates). `euler`: (roll, pitch, yaw).
+/// `wave_elevation`: the sea surface at the centre of gravity's track (without
+/// the sway, which responds to it: linear theory's reference point), for checks
+/// and plots. `net_p1`, `net_p2`: the DGPS antennas at the net's lower starboard and
 /// upper port corners (the diagonal), in {U}. `net_center`: their midpoint.
 /// `net_normal`: unit normal of the net's plane, pointing aft. `net_altitude`: the
 /// true z of the net's barometer, at its centre (a barometer component adds the
@@ -178,6 +205,11 @@ pub struct Ship {
     ground_velocity: Vector2<f64>,
     /// ψ wrapped to (−π, π] \[rad\].
     yaw: f64,
+    /// The track's left unit vector (−sin ψ, cos ψ), along which sway acts.
+    left: Vector2<f64>,
+    /// The course keeping: amplitude \[rad\], angular frequency \[rad/s\], phase \[rad\].
+    course_keeping: Option<(f64, f64, f64)>,
+    speed: f64,
     terms: Vec<ResponseTerm>,
     /// The terms' phasors at the current step (a cache: a function of the step).
     phasors: Phasors,
@@ -231,9 +263,20 @@ impl Kind for Ship {
             .map(|c| {
                 let w = EncounteredWave::new(c.omega, p.sea.wave_from_rad(), p.speed_m_s);
                 // The phase at the centre of gravity at t = 0: φ − k d·p0.
-                ResponseTerm::new(&hull, &w, c.amplitude_m, c.phase_rad - c.wave_number() * along0)
+                let term = ResponseTerm::new(&hull, &w, c.amplitude_m, c.phase_rad - c.wave_number() * along0);
+                if p.plane.waves {
+                    term
+                } else {
+                    term.without_plane_motion()
+                }
             })
             .collect();
+        // Its own stream, so that switching it on changes no other draw.
+        let a = p.plane.course_keeping_amplitude_deg.to_radians();
+        let course_keeping = (p.sea.hs_m > 0.0 && a > 0.0).then(|| {
+            let phase = b.rng("course_keeping").uniform_range(0.0, math::TAU);
+            (a, math::TAU / p.plane.course_keeping_period_s, phase)
+        });
         let psi = p.course_rad();
         let (s, c) = math::sin_cos(psi);
         let ports = Ports {
@@ -269,6 +312,9 @@ impl Kind for Ship {
             origin: p.initial_position_m.into(),
             ground_velocity: Vector2::new(p.speed_m_s * c, p.speed_m_s * s),
             yaw: math::wrap_pi(psi),
+            left: Vector2::new(-s, c),
+            course_keeping,
+            speed: p.speed_m_s,
             phasors: Phasors::new(&terms, b.rate().period_ns()),
             terms,
             net: NetGeometry::new(&p.net),
@@ -290,16 +336,27 @@ impl Component for Ship {
         let t = self.time_s();
         self.phasors.seek(&self.terms, self.state.step);
         let m = self.phasors.motion(&self.terms);
-        let track = self.origin + self.ground_velocity * t;
+        // In the plane: the waves' sway and yaw, and the course keeping's.
+        let (mut sway, mut sway_rate, mut yaw) = (m.sway, m.sway_rate, m.yaw);
+        if let Some((a, w, phase)) = self.course_keeping {
+            let (s, c) = math::sin_cos(w * t + phase);
+            yaw += a * s;
+            sway -= self.speed * a / w * c;
+            sway_rate += self.speed * a * s;
+        }
+        let track = self.origin + self.ground_velocity * t + self.left * sway;
+        let velocity = self.ground_velocity + self.left * sway_rate;
+        let yaw = if yaw == 0.0 {
+            self.yaw
+        } else {
+            math::wrap_pi(self.yaw + yaw)
+        };
         let position = Vector3::new(track.x, track.y, m.heave);
-        let net = self.net.place(position, &attitude(m.roll, m.pitch, self.yaw));
+        let net = self.net.place(position, &attitude(m.roll, m.pitch, yaw));
         let ports = &self.ports;
         ctx.set(ports.position, position.into());
-        ctx.set(
-            ports.velocity,
-            [self.ground_velocity.x, self.ground_velocity.y, m.heave_rate],
-        );
-        ctx.set(ports.euler, [m.roll, m.pitch, self.yaw]);
+        ctx.set(ports.velocity, [velocity.x, velocity.y, m.heave_rate]);
+        ctx.set(ports.euler, [m.roll, m.pitch, yaw]);
         ctx.set(ports.heave, m.heave);
         ctx.set(ports.wave_elevation, m.wave_elevation);
         ctx.set(ports.net_p1, net.p1.into());

@@ -16,7 +16,10 @@ use shipland_ship::theoretical_moments;
 fn the_reported_elevation_is_the_fixed_sea_at_the_moving_centre_of_gravity() {
     for (course, from) in [(0.0, 0.0), (73.0, 140.0), (-120.0, 90.0)] {
         let text = format!(
-            "(course_deg: {course:?}, initial_position_m: (300.0, -40.0), {})",
+            // Linear theory's reference point: the track without sway (the
+            // elevation is reported there; the sway is a response to it).
+            "(course_deg: {course:?}, initial_position_m: (300.0, -40.0), {}, plane: (waves: false, \
+             course_keeping_amplitude_deg: 0.0, course_keeping_period_s: 9.0))",
             sea(0.88, 7.5, from)
         );
         let p = params(&text);

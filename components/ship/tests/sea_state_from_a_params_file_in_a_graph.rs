@@ -47,10 +47,11 @@ fn the_rough_ship_heaves_and_the_calm_one_does_not() {
     let rms = (sum_sq / n as f64).sqrt();
     assert!(rms > 0.1 && rms < 0.6, "rough heave rms {rms} m");
     // Steaming North (course 90° from East) at 10 m/s from the origin: at the
-    // last output written, at the stop time 120 s, the ship is 1200 m North
-    // (x only by cos 90° rounding to 6e-17).
+    // last output written, at the stop time 120 s, the ship is 1200 m North, and
+    // across the track only by its sway (the waves' ≲ 1 m at this Hs, the course
+    // keeping's 0.37 m).
     let Value::Vec3(p) = sim.signals()[rough_pos] else {
         unreachable!()
     };
-    assert!(p[0].abs() < 1e-12 && (p[1] - 1200.0).abs() < 1e-9, "{p:?}");
+    assert!(p[0].abs() < 2.0 && (p[1] - 1200.0).abs() < 1e-9, "{p:?}");
 }
