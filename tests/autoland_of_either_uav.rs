@@ -66,8 +66,9 @@ fn the_aerosonde_graphs_load_and_differ_from_the_silver_fox_s_only_in_the_uav() 
         let r = shipland(&["check", aerosonde]);
         assert!(r.status.success(), "{aerosonde}: {}", text(&r.stderr));
         // Outside the header, the `uav` entry, the record's names inside the UAV
-        // (its controls) and the ground station's vertical law for this vehicle
-        // (a PI: the graph says why), the two graphs are the same lines.
+        // (its controls), the AHRS's errors in the budget (the Aerosonde has none)
+        // and the ground station's vertical law for this vehicle (a PI: the graph
+        // says why), the two graphs are the same lines.
         let body = |f: &str| -> Vec<String> {
             let text = std::fs::read_to_string(root().join(f)).unwrap();
             let start = text.find("Graph(").unwrap();
@@ -77,7 +78,10 @@ fn the_aerosonde_graphs_load_and_differ_from_the_silver_fox_s_only_in_the_uav() 
                 .lines()
                 .chain(after_uav.lines())
                 .filter(|l| {
-                    !l.contains("uav/autopilot.") && !l.contains("uav/airframe.s") && !l.trim().starts_with("//")
+                    !l.contains("uav/autopilot.")
+                        && !l.contains("uav/airframe.s")
+                        && !l.contains("uav/ahrs.")
+                        && !l.trim().starts_with("//")
                 })
                 .map(|l| {
                     l.replace("_aerosonde\"", "\"")

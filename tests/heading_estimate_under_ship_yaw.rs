@@ -43,10 +43,7 @@ fn the_heading_estimate_holds_the_mean_course_while_the_ship_yaws() {
         yaw2 += f[yaw] * f[yaw];
         worst = worst.max(f[h].abs());
     }
-    let (err, yaw) = (
-        (err2 / n).sqrt().to_degrees(),
-        (yaw2 / n).sqrt().to_degrees(),
-    );
+    let (err, yaw) = ((err2 / n).sqrt().to_degrees(), (yaw2 / n).sqrt().to_degrees());
     eprintln!(
         "heading error from the course: rms {err:.3}°, worst {:.3}°; the ship's yaw rms {yaw:.3}°",
         worst.to_degrees()

@@ -70,6 +70,7 @@ fn a_subgraph_file_is_a_model_with_its_exposed_ports() {
             "gps_measured_at",
             "gps_position",
             "gps_valid",
+            "measured_airspeed",
             "position",
             "velocity",
             "wing_span",

@@ -91,7 +91,17 @@ fn every_error_source_of_the_sea_state_3_campaign_switches_something_off() {
     let path = models().join("autoland_sea_state_3.ron");
     let campaign = read(&path, None, None).unwrap_or_else(|e| panic!("{e}"));
     let names: Vec<&str> = campaign.error_sources.iter().map(|s| s.name.as_str()).collect();
-    assert_eq!(names, ["DGPS", "baro", "mean wind", "turbulence", "ship motion"]);
+    assert_eq!(
+        names,
+        [
+            "DGPS",
+            "baro",
+            "mean wind",
+            "turbulence",
+            "ship motion",
+            "onboard sensors"
+        ]
+    );
     let registry = shipland_components::registry();
     for source in &campaign.error_sources {
         let opts = LoadOptions::with_sets(None, source.off.clone());

@@ -18,15 +18,19 @@
 //! switching one part off (σ = 0) leaves the others' sequences unchanged.
 
 #![forbid(unsafe_code)]
+pub mod ahrs;
 pub mod barometer;
 pub mod dgps_receiver;
 pub mod gauss_markov;
 pub mod gps_error_source;
+pub mod pitot;
 
+pub use ahrs::{Ahrs, AhrsParams};
 pub use barometer::{Barometer, BarometerParams};
 pub use dgps_receiver::{DgpsReceiver, DgpsReceiverParams};
 pub use gauss_markov::{GaussMarkov, GmStep};
 pub use gps_error_source::{GpsErrorSource, GpsErrorSourceParams};
+pub use pitot::{Pitot, PitotParams};
 
 use shipland_framework::component::Vec3;
 use shipland_framework::harness::Harness;
@@ -35,9 +39,11 @@ use shipland_framework::registry::Registry;
 /// Registers this crate's kinds: `barometer`, `dgps_receiver`, `gps_error_source`.
 pub fn register(registry: &mut Registry) {
     registry
+        .register::<Ahrs>()
         .register::<Barometer>()
         .register::<DgpsReceiver>()
-        .register::<GpsErrorSource>();
+        .register::<GpsErrorSource>()
+        .register::<Pitot>();
 }
 
 /// A registry holding only this crate's kinds.
@@ -45,7 +51,7 @@ pub fn register(registry: &mut Registry) {
 /// ```
 /// let registry = shipland_sensors::registry();
 /// let names: Vec<&str> = registry.names().collect();
-/// assert_eq!(names, ["barometer", "dgps_receiver", "gps_error_source"]);
+/// assert_eq!(names, ["ahrs", "barometer", "dgps_receiver", "gps_error_source", "pitot"]);
 /// ```
 pub fn registry() -> Registry {
     let mut r = Registry::new();
@@ -102,7 +108,7 @@ mod tests {
     #[test]
     fn every_kind_builds_from_its_defaults_and_restores_its_state() {
         let reg = registry();
-        for kind in ["barometer", "dgps_receiver", "gps_error_source"] {
+        for kind in ["ahrs", "barometer", "dgps_receiver", "gps_error_source", "pitot"] {
             let mut h = Harness::new(&reg, kind, "()", 100.0).unwrap_or_else(|e| panic!("{kind}: {e}"));
             for _ in 0..30 {
                 h.step().unwrap();

@@ -20,6 +20,12 @@ fn commanded_at_24_mps_with_turns_it_stays_in_controlled_flight_for_120_s() {
         stop: StopChoice::None,
         prefix: Some("uav".into()),
         seed: Some(7),
+        // The pitot without its bias and noise: the airspeed held is the truth's
+        // (its lag is kept).
+        sets: vec![
+            "uav/pitot.bias_max_mps=0.0".into(),
+            "uav/pitot.noise_sigma_mps=0.0".into(),
+        ],
         ..LoadOptions::default()
     };
     let mut sim = Simulation::new(load(&path, &registry, &opts).unwrap());

@@ -25,6 +25,12 @@ fn model(file: &str) -> Model {
         stop: StopChoice::None,
         prefix: Some("uav".into()),
         seed: Some(3),
+        // The pitot without its bias and noise: these tests are of the airframe
+        // and the autopilot (its lag is kept).
+        sets: vec![
+            "uav/pitot.bias_max_mps=0.0".into(),
+            "uav/pitot.noise_sigma_mps=0.0".into(),
+        ],
         ..LoadOptions::default()
     };
     load(&path, &registry(), &opts).unwrap_or_else(|e| panic!("{file}: {e}"))
@@ -66,6 +72,7 @@ fn the_aerosonde_subgraph_exposes_the_silver_fox_s_inputs_and_outputs() {
         "baro_altitude",
         "approach_airspeed",
         "wing_span",
+        "measured_airspeed",
     ];
     want_in.sort();
     want_out.sort();
