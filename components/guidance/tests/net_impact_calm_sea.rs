@@ -99,7 +99,8 @@ fn every_error_source_of_the_sea_state_3_campaign_switches_something_off() {
             "mean wind",
             "turbulence",
             "ship motion",
-            "onboard sensors"
+            "onboard sensors",
+            "autopilot mismatch"
         ]
     );
     let registry = shipland_components::registry();
