@@ -5,9 +5,9 @@
 //!
 //! Order of calls, at each guidance step of the path follower:
 //! [`TrackWind::update`] with the UAV's telemetered airspeed and its tracked
-//! ground velocity along the line being flown; then, on an approach, [`Approach::airspeed`] for the line
-//! being flown and [`Approach::check`] for a reason to wave off; while going
-//! around, [`GoAround::step`] for what to fly.
+//! ground velocity along the line being flown; then, on an approach,
+//! [`Approach::airspeed`] for that line and [`Approach::check`] for a reason to
+//! wave off; while going around, [`GoAround::step`] for what to fly.
 //!
 //! # Closure speed
 //! Relative to the net, a UAV flying along a line of horizontal direction t̂ at
@@ -45,8 +45,9 @@
 //!   end: an approach a little slower than the band is slow, not hopeless), or
 //!   at most 0 on the way to it (segment 1, higher up, where the wind is
 //!   stronger and the UAV still descends into weaker);
-//! - the net estimate is not valid, or the UAV's fix or barometer is older than
-//!   `max_estimate_age_s`.
+//! - on the glideslope, the net estimate is not valid, or the UAV's fix or
+//!   barometer is older than `max_estimate_age_s` (on segment 1 guidance goes on
+//!   from the last estimates: the autopilot's own lost-link hold covers a gap).
 //!
 //! Each wave-off is counted with its reason and time; after `max_attempts`
 //! approaches the UAV is sent away instead (it climbs out and leaves), and the
