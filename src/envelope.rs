@@ -11,7 +11,7 @@
 //! is *explained* when the run was waved off at least once (the reasons are in its
 //! results), *unexplained* when it ended outside the net with no wave-off.
 
-use crate::plot::figure::{Figure, Legend, Panel, Series, Style, render};
+use crate::plot::figure::{Figure, Legend, Panel, Series, Style, render_sized};
 use clap::Args;
 use serde::Serialize;
 use shipland_framework::Error;
@@ -359,7 +359,8 @@ pub fn run(a: &EnvelopeArgs) -> Result<(), Error> {
     let csv_path = write("envelope.csv", &csv)?;
     let json = serde_json::to_string_pretty(&cells).map_err(|e| invalid(e.to_string()))?;
     let json_path = write("envelope.json", &json)?;
-    let figs = render(&figure(&cells, a.goal), &out).map_err(invalid)?;
+    // Panels about square in their plotting area, beside the legend.
+    let figs = render_sized(&figure(&cells, a.goal), &out, (660, 500)).map_err(invalid)?;
     for p in [csv_path, json_path].iter().chain(figs.iter()) {
         println!("  {}", p.display());
     }

@@ -225,12 +225,19 @@ where
 
 /// Renders `fig` into `dir/NAME.png` and `dir/NAME.svg`.
 pub fn render(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    // Room beside each panel for a legend that is kept off the data.
+    let panel_width = if fig.legend == Legend::Right { 620 } else { 480 };
+    let cols = fig.columns.max(1) as u32;
+    render_sized(fig, dir, (panel_width * cols.max(2) / cols, 320))
+}
+
+/// As [`render`], each panel `panel` (width, height) pixels (a polar figure wants
+/// its plotting area square).
+pub fn render_sized(fig: &Figure, dir: &Path, panel: (u32, u32)) -> Result<Vec<PathBuf>, String> {
     register_font();
     let cols = fig.columns.max(1) as u32;
     let rows = fig.panels.len().div_ceil(cols as usize).max(1) as u32;
-    // Room beside each panel for a legend that is kept off the data.
-    let panel_width = if fig.legend == Legend::Right { 620 } else { 480 };
-    let size = (panel_width * cols.max(2), 320 * rows + 40);
+    let size = (panel.0 * cols, panel.1 * rows + 40);
     let png = dir.join(format!("{}.png", fig.name));
     let svg = dir.join(format!("{}.svg", fig.name));
     draw(BitMapBackend::new(&png, size).into_drawing_area(), fig).map_err(|e| format!("{}: {e}", png.display()))?;
