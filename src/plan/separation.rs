@@ -9,7 +9,7 @@
 //! samples its finer internal samples (nodes and midpoints), so the two can differ
 //! by centimetres; this one needs nothing but the plan file.
 
-use shipland_planner::plan::{Node, UavPlan};
+use shipland_planner::plan::{UavPlan, state_at};
 
 type V3 = [f64; 3];
 
@@ -28,24 +28,6 @@ fn norm(v: V3) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-fn hermite(a: &Node, b: &Node, t: f64) -> V3 {
-    let h = b.time_s - a.time_s;
-    if h <= 0.0 {
-        return a.position_m;
-    }
-    let s = ((t - a.time_s) / h).clamp(0.0, 1.0);
-    let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (
-        2.0 * s3 - 3.0 * s2 + 1.0,
-        s3 - 2.0 * s2 + s,
-        -2.0 * s3 + 3.0 * s2,
-        s3 - s2,
-    );
-    std::array::from_fn(|i| {
-        h00 * a.position_m[i] + h10 * h * a.velocity_mps[i] + h01 * b.position_m[i] + h11 * h * b.velocity_mps[i]
-    })
-}
-
 /// Where `u` is at `t`, or `None` before its first node or once it has left.
 fn position(u: &UavPlan, t: f64) -> Option<V3> {
     let (first, last) = (u.nodes.first()?, u.nodes.last()?);
@@ -53,11 +35,7 @@ fn position(u: &UavPlan, t: f64) -> Option<V3> {
         return None;
     }
     if t <= last.time_s {
-        // The first node at or after t: it exists, t ≤ the last node's time.
-        return Some(match u.nodes.partition_point(|n| n.time_s < t) {
-            0 => first.position_m,
-            j => hermite(&u.nodes[j - 1], &u.nodes[j], t),
-        });
+        return state_at(&u.nodes, t).map(|(p, _, _)| p);
     }
     let speed = norm(last.velocity_mps);
     let d = speed * (t - last.time_s);
@@ -113,7 +91,7 @@ pub fn closest(uavs: &[UavPlan], step_s: f64, exempt: Option<(V3, f64)>) -> Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shipland_planner::plan::SpeedProfile;
+    use shipland_planner::plan::{Node, SpeedProfile};
 
     /// A UAV in straight, level flight from `p0` at ground velocity `v` for 10 s,
     /// then `follow_on_m` on along x.

@@ -207,43 +207,6 @@ fn norm(a: [f64; 3]) -> f64 {
     math::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 }
 
-/// Position and velocity of a plan's nodes at `t` (cubic Hermite between nodes),
-/// and the airspeed (linear).
-fn at(nodes: &[crate::plan::Node], t: f64) -> Option<([f64; 3], [f64; 3], f64)> {
-    let (first, last) = (nodes.first()?, nodes.last()?);
-    if t < first.time_s || t > last.time_s {
-        return None;
-    }
-    let i = nodes.partition_point(|n| n.time_s <= t).clamp(1, nodes.len() - 1);
-    let (a, b) = (&nodes[i - 1], &nodes[i]);
-    let h = b.time_s - a.time_s;
-    if h <= 0.0 {
-        return Some((b.position_m, b.velocity_mps, b.airspeed_mps));
-    }
-    let s = (t - a.time_s) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (
-        2.0 * s3 - 3.0 * s2 + 1.0,
-        s3 - 2.0 * s2 + s,
-        -2.0 * s3 + 3.0 * s2,
-        s3 - s2,
-    );
-    let (d00, d10, d01, d11) = (
-        6.0 * s2 - 6.0 * s,
-        3.0 * s2 - 4.0 * s + 1.0,
-        -6.0 * s2 + 6.0 * s,
-        3.0 * s2 - 2.0 * s,
-    );
-    let mut p = [0.0; 3];
-    let mut v = [0.0; 3];
-    for k in 0..3 {
-        let (pa, pb, va, vb) = (a.position_m[k], b.position_m[k], a.velocity_mps[k], b.velocity_mps[k]);
-        p[k] = h00 * pa + h10 * h * va + h01 * pb + h11 * h * vb;
-        v[k] = (d00 * pa + d10 * h * va + d01 * pb + d11 * h * vb) / h;
-    }
-    Some((p, v, a.airspeed_mps + s * (b.airspeed_mps - a.airspeed_mps)))
-}
-
 impl FormationPlanner {
     /// The problem at the planning instant `t`, from the inputs; `None` while a
     /// track or the glideslope is not ready.
@@ -342,7 +305,7 @@ impl Component for FormationPlanner {
                     // Ends at the arrival: the follower captures the glideslope there.
                     let tau = t - t0;
                     (tau <= u.arrival_time_s)
-                        .then(|| at(&u.nodes, tau))
+                        .then(|| crate::plan::state_at(&u.nodes, tau))
                         .flatten()
                         .map(|(p, v, airspeed)| ReferencePoint {
                             position: add_scaled(p, s.net_velocity, tau),

@@ -295,3 +295,42 @@ impl Plan {
         self.uavs.iter().find(|u| u.name == name)
     }
 }
+
+/// A plan's position and ground velocity at `t` (the cubic Hermite interpolant of
+/// the nodes' positions and velocities) and its airspeed (linear between nodes);
+/// `None` outside the nodes' times. What the planner publishes and what
+/// `shipland plan` measures separations on.
+pub fn state_at(nodes: &[Node], t: f64) -> Option<([f64; 3], [f64; 3], f64)> {
+    let (first, last) = (nodes.first()?, nodes.last()?);
+    if t < first.time_s || t > last.time_s {
+        return None;
+    }
+    let i = nodes.partition_point(|n| n.time_s <= t).clamp(1, nodes.len() - 1);
+    let (a, b) = (&nodes[i - 1], &nodes[i]);
+    let h = b.time_s - a.time_s;
+    if h <= 0.0 {
+        return Some((b.position_m, b.velocity_mps, b.airspeed_mps));
+    }
+    let s = (t - a.time_s) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    let (d00, d10, d01, d11) = (
+        6.0 * s2 - 6.0 * s,
+        3.0 * s2 - 4.0 * s + 1.0,
+        -6.0 * s2 + 6.0 * s,
+        3.0 * s2 - 2.0 * s,
+    );
+    let mut p = [0.0; 3];
+    let mut v = [0.0; 3];
+    for k in 0..3 {
+        let (pa, pb, va, vb) = (a.position_m[k], b.position_m[k], a.velocity_mps[k], b.velocity_mps[k]);
+        p[k] = h00 * pa + h10 * h * va + h01 * pb + h11 * h * vb;
+        v[k] = (d00 * pa + d10 * h * va + d01 * pb + d11 * h * vb) / h;
+    }
+    Some((p, v, a.airspeed_mps + s * (b.airspeed_mps - a.airspeed_mps)))
+}
