@@ -721,7 +721,11 @@ impl FmuComponent {
 impl Component for FmuComponent {
     fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
         for ((_, port), v) in self.outputs.iter().zip(&self.cache) {
-            ctx.output_mut(*port).clone_from(v);
+            match (ctx.output_mut(*port), v) {
+                (Value::F64(d), Value::F64(x)) => *d = *x,
+                (Value::Vec3(d), Value::Vec3(x)) => *d = *x,
+                (d, x) => d.clone_from(x),
+            }
         }
         self.drain_log(|l, m| ctx.log(l, m));
         Ok(())

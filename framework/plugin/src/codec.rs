@@ -47,6 +47,105 @@ pub fn layout<'a>(types: impl IntoIterator<Item = &'a ValueType>) -> Result<Layo
     Ok(l)
 }
 
+/// Where one port's scalars sit in the flat buffers, for ports that are plain numbers
+/// or vectors: the fast path of the crossing, which writes and reads each value in
+/// place instead of appending and parsing (byte packets and messages take the general
+/// path of [`Buffers`] and [`Reader`]). The positions are those the general path gives,
+/// so both sides may use either.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Slot {
+    F64(usize),
+    Vec3(usize),
+    Array { at: usize, n: usize },
+    I64(usize),
+    Bool(usize),
+}
+
+/// The slots of ports of these types, with the layout they fill; `None` when a port
+/// carries bytes, a message or `any`.
+pub fn slots<'a>(types: impl IntoIterator<Item = &'a ValueType>) -> Option<(Vec<Slot>, Layout)> {
+    let mut l = Layout::default();
+    let mut out = Vec::new();
+    for t in types {
+        out.push(match t {
+            ValueType::F64 => Slot::F64(l.f64s),
+            ValueType::Vec3 => Slot::Vec3(l.f64s),
+            ValueType::Array(n) => Slot::Array { at: l.f64s, n: *n },
+            ValueType::I64 => Slot::I64(l.i64s),
+            ValueType::Bool => Slot::Bool(l.i64s),
+            _ => return None,
+        });
+        add(t, &mut l).ok()?;
+    }
+    Some((out, l))
+}
+
+impl Slot {
+    /// Writes `v` into its place (a value of another variant as zeros, as
+    /// [`Buffers::push`] does). The buffers hold the whole layout.
+    #[inline(always)]
+    pub fn put(self, v: &Value, f64s: &mut [f64], i64s: &mut [i64]) {
+        if let (Slot::F64(at), Value::F64(x)) = (self, v)
+            && let Some(d) = f64s.get_mut(at)
+        {
+            *d = *x;
+            return;
+        }
+        self.put_any(v, f64s, i64s);
+    }
+
+    fn put_any(self, v: &Value, f64s: &mut [f64], i64s: &mut [i64]) {
+        match (self, v) {
+            (Slot::F64(at), Value::F64(x)) => f64s[at] = *x,
+            (Slot::Vec3(at), Value::Vec3(x)) => f64s[at..at + 3].copy_from_slice(x),
+            (Slot::Array { at, n }, Value::Array(x)) => {
+                let dst = &mut f64s[at..at + n];
+                let k = x.len().min(n);
+                dst[..k].copy_from_slice(&x[..k]);
+                dst[k..].fill(0.0);
+            }
+            (Slot::I64(at), Value::I64(x)) => i64s[at] = *x,
+            (Slot::Bool(at), Value::Bool(x)) => i64s[at] = i64::from(*x),
+            (Slot::F64(at), _) => f64s[at] = 0.0,
+            (Slot::Vec3(at), _) => f64s[at..at + 3].fill(0.0),
+            (Slot::Array { at, n }, _) => f64s[at..at + n].fill(0.0),
+            (Slot::I64(at) | Slot::Bool(at), _) => i64s[at] = 0,
+        }
+    }
+
+    /// Reads its value into `slot`, reusing the slot's allocation when it already
+    /// holds that type.
+    #[inline(always)]
+    pub fn get(self, f64s: &[f64], i64s: &[i64], slot: &mut Value) {
+        if let (Slot::F64(at), Value::F64(x)) = (self, &mut *slot)
+            && let Some(v) = f64s.get(at)
+        {
+            *x = *v;
+            return;
+        }
+        self.get_any(f64s, i64s, slot);
+    }
+
+    fn get_any(self, f64s: &[f64], i64s: &[i64], slot: &mut Value) {
+        match (self, &mut *slot) {
+            (Slot::F64(at), Value::F64(x)) => *x = f64s[at],
+            (Slot::Vec3(at), Value::Vec3(x)) => x.copy_from_slice(&f64s[at..at + 3]),
+            (Slot::Array { at, n }, Value::Array(x)) if x.len() == n => x.copy_from_slice(&f64s[at..at + n]),
+            (Slot::I64(at), Value::I64(x)) => *x = i64s[at],
+            (Slot::Bool(at), Value::Bool(x)) => *x = i64s[at] != 0,
+            (Slot::F64(at), _) => *slot = Value::F64(f64s[at]),
+            (Slot::Vec3(at), _) => {
+                let mut v = [0.0; 3];
+                v.copy_from_slice(&f64s[at..at + 3]);
+                *slot = Value::Vec3(v);
+            }
+            (Slot::Array { at, n }, _) => *slot = Value::Array(f64s[at..at + n].to_vec()),
+            (Slot::I64(at), _) => *slot = Value::I64(i64s[at]),
+            (Slot::Bool(at), _) => *slot = Value::Bool(i64s[at] != 0),
+        }
+    }
+}
+
 /// Buffers being filled.
 #[derive(Default, Debug)]
 pub struct Buffers {
@@ -249,5 +348,47 @@ mod tests {
             assert_eq!(format!("{back:?}"), format!("{v:?}"));
         }
         assert!(layout(&[ValueType::Any]).is_err());
+    }
+
+    #[test]
+    fn slots_put_values_where_the_general_path_does() {
+        let types = [
+            ValueType::Vec3,
+            ValueType::I64,
+            ValueType::F64,
+            ValueType::Bool,
+            ValueType::Array(2),
+        ];
+        let values = [
+            Value::Vec3([1.0, -2.0, 3.5]),
+            Value::I64(-7),
+            Value::F64(f64::MIN_POSITIVE),
+            Value::Bool(true),
+            Value::Array(vec![4.0, 5.0]),
+        ];
+        let mut general = Buffers::default();
+        for (t, v) in types.iter().zip(&values) {
+            general.push(t, v);
+        }
+        let (slots, l) = slots(&types).unwrap();
+        assert_eq!(l, layout(&types).unwrap());
+        let (mut f, mut i) = (vec![f64::NAN; l.f64s], vec![99; l.i64s]);
+        for (s, v) in slots.iter().zip(&values) {
+            s.put(v, &mut f, &mut i);
+        }
+        assert_eq!(format!("{f:?} {i:?}"), format!("{:?} {:?}", general.f64s, general.i64s));
+        // Back into slots of the right type, and of another (replaced).
+        for (s, v) in slots.iter().zip(&values) {
+            let mut same = v.clone();
+            s.get(&f, &i, &mut same);
+            assert_eq!(&same, v);
+            let mut other = Value::Bytes(vec![1]);
+            s.get(&f, &i, &mut other);
+            assert_eq!(&other, v);
+        }
+        // A value of another variant goes as zeros, as in the general path.
+        slots[0].put(&Value::F64(1.0), &mut f, &mut i);
+        assert_eq!(&f[..3], &[0.0; 3]);
+        assert!(super::slots(&[ValueType::Bytes { max_len: 4 }]).is_none());
     }
 }

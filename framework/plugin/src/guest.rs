@@ -4,7 +4,7 @@
 //! unwind across the C boundary.
 
 use crate::abi::{self, CallArgs, PluginTable, RBuf};
-use crate::codec::{self, Buffers, Reader};
+use crate::codec::{self, Buffers, Layout, Reader, Slot};
 use crate::wire::{BuildReply, BuildRequest, KindInfo, Said, WireKindError};
 use shipland_framework::component::Builder;
 use shipland_framework::registry::{KindError, KindFactory, Registry};
@@ -170,6 +170,81 @@ struct Instance {
     ft_inputs: Vec<usize>,
     out_types: Vec<ValueType>,
     out_buf: Buffers,
+    /// The fast path, when every port is a number or a vector.
+    fast: Option<Fast>,
+}
+
+/// The slots of a component whose ports are all numbers or vectors: of the
+/// feedthrough inputs (the output call's), of all inputs (the update call's) and of the
+/// outputs, each with its layout.
+struct Fast {
+    ft: (Vec<Slot>, Layout),
+    all: (Vec<Slot>, Layout),
+    out: (Vec<Slot>, Layout),
+}
+
+impl Fast {
+    fn of(in_types: &[ValueType], ft_inputs: &[usize], out_types: &[ValueType]) -> Option<Fast> {
+        Some(Fast {
+            ft: codec::slots(ft_inputs.iter().map(|&i| &in_types[i]))?,
+            all: codec::slots(in_types)?,
+            out: codec::slots(out_types)?,
+        })
+    }
+}
+
+const LAYOUT_MISMATCH: &str =
+    "the host's buffers do not match the declaration (host and plugin disagree on the layout)";
+
+/// Sets the inputs `which` (all when `None`) from the call's buffers, by their slots.
+fn read_fast(
+    sa: &mut Standalone,
+    (slots, l): &(Vec<Slot>, Layout),
+    which: Option<&[usize]>,
+    a: &CallArgs,
+) -> Result<(), String> {
+    if (a.n_in_f64, a.n_in_i64, a.n_inputs) != (l.f64s, l.i64s, slots.len()) {
+        return Err(LAYOUT_MISMATCH.into());
+    }
+    // SAFETY: the host gives buffers of the lengths it states, checked above.
+    let (f, i, fresh) = unsafe {
+        (
+            slice(a.in_f64, a.n_in_f64),
+            slice(a.in_i64, a.n_in_i64),
+            slice(a.in_fresh, a.n_inputs),
+        )
+    };
+    for (k, slot) in slots.iter().enumerate() {
+        let port = which.map_or(k, |w| w[k]);
+        slot.get(f, i, sa.input_mut(port));
+        if fresh[k] == 1 {
+            sa.mark_input(port, Some(a.step));
+        }
+    }
+    Ok(())
+}
+
+/// Puts the outputs written at this step in the call's buffers, by their slots.
+fn write_fast(sa: &Standalone, (slots, l): &(Vec<Slot>, Layout), a: &mut CallArgs) -> Result<(), String> {
+    if (a.n_out_f64, a.n_out_i64, a.n_outputs) != (l.f64s, l.i64s, slots.len()) {
+        return Err(LAYOUT_MISMATCH.into());
+    }
+    // SAFETY: the host gives buffers of the lengths it states, checked above.
+    let (f, i, written) = unsafe {
+        (
+            slice_mut(a.out_f64, a.n_out_f64),
+            slice_mut(a.out_i64, a.n_out_i64),
+            slice_mut(a.out_written, a.n_outputs),
+        )
+    };
+    for (j, slot) in slots.iter().enumerate() {
+        let w = sa.output_written_at(j) == a.step;
+        written[j] = u8::from(w);
+        if w {
+            slot.put(sa.output_value(j), f, i);
+        }
+    }
+    Ok(())
 }
 
 unsafe extern "C" fn build(k: u32, request: *const u8, len: usize, out: *mut RBuf, inst: *mut *mut c_void) -> i32 {
@@ -198,7 +273,8 @@ unsafe extern "C" fn build(k: u32, request: *const u8, len: usize, out: *mut RBu
                     (Ok(_), Ok(_)) => problems,
                     (Err(e), _) | (_, Err(e)) => vec![e],
                 };
-                let ft_inputs = (0..decl.inputs.len()).filter(|&i| decl.is_feedthrough(i)).collect();
+                let ft_inputs: Vec<usize> = (0..decl.inputs.len()).filter(|&i| decl.is_feedthrough(i)).collect();
+                let fast = Fast::of(&in_types, &ft_inputs, &out_types);
                 let reply = BuildReply::Built {
                     declaration: decl.clone(),
                     problems,
@@ -210,6 +286,7 @@ unsafe extern "C" fn build(k: u32, request: *const u8, len: usize, out: *mut RBu
                     ft_inputs,
                     out_types,
                     out_buf: Buffers::default(),
+                    fast,
                 });
                 // SAFETY: the host passes a writable pointer slot.
                 unsafe { *inst = Box::into_raw(instance).cast() };
@@ -321,6 +398,12 @@ unsafe extern "C" fn output(inst: *mut c_void, args: *mut CallArgs, err: *mut RB
     guarded(err, || {
         // SAFETY: per the ABI, `inst` is live and `args` valid for the call.
         let (it, a) = unsafe { parts(inst, args) };
+        if let Some(fast) = &it.fast {
+            read_fast(&mut it.sa, &fast.ft, Some(&it.ft_inputs), a)?;
+            it.sa.output(a.step, Time(a.time_ns)).map_err(|e| e.0)?;
+            write_fast(&it.sa, &fast.out, a)?;
+            return Ok(status(it));
+        }
         let ft = std::mem::take(&mut it.ft_inputs);
         read_inputs(it, a, Some(&ft));
         it.ft_inputs = ft;
@@ -334,7 +417,10 @@ unsafe extern "C" fn update(inst: *mut c_void, args: *mut CallArgs, err: *mut RB
     guarded(err, || {
         // SAFETY: per the ABI, `inst` is live and `args` valid for the call.
         let (it, a) = unsafe { parts(inst, args) };
-        read_inputs(it, a, None);
+        match &it.fast {
+            Some(fast) => read_fast(&mut it.sa, &fast.all, None, a)?,
+            None => read_inputs(it, a, None),
+        }
         it.sa.update(a.step, Time(a.time_ns)).map_err(|e| e.0)?;
         Ok(status(it))
     })

@@ -8,7 +8,7 @@
 //! saved state or a campaign folder is not reused with another build of the library.
 
 use crate::abi::{self, CallArgs, Entry, PluginTable, RBuf};
-use crate::codec::{self, Buffers, Layout, Reader};
+use crate::codec::{self, Buffers, Layout, Reader, Slot};
 use crate::wire::{BuildReply, BuildRequest, KindInfo, Said, WireKindError};
 use shipland_framework::component::{
     AnyValue, Builder, Component, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx,
@@ -297,6 +297,8 @@ impl KindFactory for PluginKind {
             in_buf: Buffers::default(),
             fresh: Vec::new(),
             out: OutBufs::default(),
+            fast: None,
+            out_slots: Vec::new(),
         };
         match code {
             abi::OK => {}
@@ -373,6 +375,17 @@ impl KindFactory for PluginKind {
         codec::layout(&comp.in_types).map_err(KindError::Invalid)?;
         let layout = codec::layout(&comp.out_types).map_err(KindError::Invalid)?;
         comp.out = OutBufs::of(layout, comp.out_types.len());
+        if let (Some(ft), Some(all), Some((out, _))) = (
+            codec::slots(comp.ft_inputs.iter().map(|&i| &comp.in_types[i])),
+            codec::slots(&comp.in_types),
+            codec::slots(&comp.out_types),
+        ) {
+            comp.fast = Some(Fast {
+                ft: FastInputs::of(ft),
+                all: FastInputs::of(all),
+            });
+            comp.out_slots = out;
+        }
         Ok(Box::new(comp))
     }
 }
@@ -399,6 +412,63 @@ impl OutBufs {
     }
 }
 
+/// The arguments of one call over these buffers.
+fn call_args(step: u64, time_ns: u64, i: &Buffers, fresh: &[u8], o: &mut OutBufs) -> CallArgs {
+    CallArgs {
+        step,
+        time_ns,
+        in_f64: i.f64s.as_ptr(),
+        n_in_f64: i.f64s.len(),
+        in_i64: i.i64s.as_ptr(),
+        n_in_i64: i.i64s.len(),
+        in_bytes: i.bytes.as_ptr(),
+        n_in_bytes: i.bytes.len(),
+        in_bytes_lens: i.bytes_lens.as_ptr(),
+        n_in_bytes_ports: i.bytes_lens.len(),
+        in_fresh: fresh.as_ptr(),
+        n_inputs: fresh.len(),
+        out_f64: o.f64s.as_mut_ptr(),
+        n_out_f64: o.f64s.len(),
+        out_i64: o.i64s.as_mut_ptr(),
+        n_out_i64: o.i64s.len(),
+        out_bytes: o.bytes.as_mut_ptr(),
+        n_out_bytes: o.bytes.len(),
+        out_bytes_lens: o.bytes_lens.as_mut_ptr(),
+        n_out_bytes_ports: o.bytes_lens.len(),
+        out_written: o.written.as_mut_ptr(),
+        n_outputs: o.written.len(),
+    }
+}
+
+/// One call's inputs on the fast path: their slots and buffers of the layout's size.
+struct FastInputs {
+    slots: Vec<Slot>,
+    buf: Buffers,
+    fresh: Vec<u8>,
+}
+
+impl FastInputs {
+    fn of((slots, l): (Vec<Slot>, Layout)) -> FastInputs {
+        FastInputs {
+            buf: Buffers {
+                f64s: vec![0.0; l.f64s],
+                i64s: vec![0; l.i64s],
+                ..Buffers::default()
+            },
+            fresh: vec![0; slots.len()],
+            slots,
+        }
+    }
+}
+
+/// The fast path of a component whose ports are all numbers or vectors (see
+/// [`codec::Slot`]): the output call's inputs (the feedthrough ones) and the update
+/// call's (all); the outputs' slots are [`PluginComponent::out_slots`].
+struct Fast {
+    ft: FastInputs,
+    all: FastInputs,
+}
+
 /// An instance of a plugin's kind, in a host graph.
 struct PluginComponent {
     lib: Arc<Library>,
@@ -412,6 +482,10 @@ struct PluginComponent {
     in_buf: Buffers,
     fresh: Vec<u8>,
     out: OutBufs,
+    /// `Some` when every port is a number or a vector; then the outputs cross by
+    /// `out_slots`.
+    fast: Option<Fast>,
+    out_slots: Vec<Slot>,
 }
 
 // SAFETY: the instance is a `Component` (hence `Send`) on the plugin's side, and only
@@ -428,34 +502,6 @@ impl Drop for PluginComponent {
 }
 
 impl PluginComponent {
-    fn args(&mut self, step: u64, time_ns: u64) -> CallArgs {
-        let (i, o) = (&self.in_buf, &mut self.out);
-        CallArgs {
-            step,
-            time_ns,
-            in_f64: i.f64s.as_ptr(),
-            n_in_f64: i.f64s.len(),
-            in_i64: i.i64s.as_ptr(),
-            n_in_i64: i.i64s.len(),
-            in_bytes: i.bytes.as_ptr(),
-            n_in_bytes: i.bytes.len(),
-            in_bytes_lens: i.bytes_lens.as_ptr(),
-            n_in_bytes_ports: i.bytes_lens.len(),
-            in_fresh: self.fresh.as_ptr(),
-            n_inputs: self.fresh.len(),
-            out_f64: o.f64s.as_mut_ptr(),
-            n_out_f64: o.f64s.len(),
-            out_i64: o.i64s.as_mut_ptr(),
-            n_out_i64: o.i64s.len(),
-            out_bytes: o.bytes.as_mut_ptr(),
-            n_out_bytes: o.bytes.len(),
-            out_bytes_lens: o.bytes_lens.as_mut_ptr(),
-            n_out_bytes_ports: o.bytes_lens.len(),
-            out_written: o.written.as_mut_ptr(),
-            n_outputs: o.written.len(),
-        }
-    }
-
     /// The error of a failed call, or the reports of a call that made some.
     fn status(&self, code: i32, err: RBuf, call: &str) -> Result<Option<Said>, StepError> {
         match code {
@@ -488,6 +534,34 @@ impl PluginComponent {
 
 impl Component for PluginComponent {
     fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        if let Some(fast) = &mut self.fast {
+            let f = &mut fast.ft;
+            for (k, (&i, slot)) in self.ft_inputs.iter().zip(&f.slots).enumerate() {
+                let port = self.inputs[i];
+                slot.put(ctx.input(port), &mut f.buf.f64s, &mut f.buf.i64s);
+                f.fresh[k] = u8::from(ctx.is_fresh(port));
+            }
+            let mut args = call_args(ctx.step(), ctx.time().nanos(), &f.buf, &f.fresh, &mut self.out);
+            let mut err = RBuf::EMPTY;
+            // SAFETY: the instance is live; the buffers in `args` outlive the call.
+            let code = unsafe { (self.lib.table.output)(self.inst, &mut args, &mut err) };
+            let reports = self.status(code, err, "output")?;
+            let o = &self.out;
+            for (j, slot) in self.out_slots.iter().enumerate() {
+                if o.written[j] == 1 {
+                    slot.get(&o.f64s, &o.i64s, ctx.output_mut(self.outputs[j]));
+                }
+            }
+            if let Some(said) = reports {
+                for (k, v) in said.reports {
+                    ctx.report(&k, v);
+                }
+                for (level, m) in said.log {
+                    ctx.log(level, m);
+                }
+            }
+            return Ok(());
+        }
         self.in_buf.clear();
         self.fresh.clear();
         for &i in &self.ft_inputs {
@@ -495,7 +569,7 @@ impl Component for PluginComponent {
             self.in_buf.push(&self.in_types[i], ctx.input(port));
             self.fresh.push(u8::from(ctx.is_fresh(port)));
         }
-        let mut args = self.args(ctx.step(), ctx.time().nanos());
+        let mut args = call_args(ctx.step(), ctx.time().nanos(), &self.in_buf, &self.fresh, &mut self.out);
         let mut err = RBuf::EMPTY;
         // SAFETY: the instance is live; the buffers in `args` outlive the call.
         let code = unsafe { (self.lib.table.output)(self.inst, &mut args, &mut err) };
@@ -526,13 +600,25 @@ impl Component for PluginComponent {
     }
 
     fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
-        self.in_buf.clear();
-        self.fresh.clear();
-        for (i, &port) in self.inputs.iter().enumerate() {
-            self.in_buf.push(&self.in_types[i], ctx.input(port));
-            self.fresh.push(u8::from(ctx.is_fresh(port)));
-        }
-        let mut args = self.args(ctx.step(), ctx.time().nanos());
+        let mut args = match &mut self.fast {
+            Some(fast) => {
+                let f = &mut fast.all;
+                for (k, (&port, slot)) in self.inputs.iter().zip(&f.slots).enumerate() {
+                    slot.put(ctx.input(port), &mut f.buf.f64s, &mut f.buf.i64s);
+                    f.fresh[k] = u8::from(ctx.is_fresh(port));
+                }
+                call_args(ctx.step(), ctx.time().nanos(), &f.buf, &f.fresh, &mut self.out)
+            }
+            None => {
+                self.in_buf.clear();
+                self.fresh.clear();
+                for (i, &port) in self.inputs.iter().enumerate() {
+                    self.in_buf.push(&self.in_types[i], ctx.input(port));
+                    self.fresh.push(u8::from(ctx.is_fresh(port)));
+                }
+                call_args(ctx.step(), ctx.time().nanos(), &self.in_buf, &self.fresh, &mut self.out)
+            }
+        };
         let mut err = RBuf::EMPTY;
         // SAFETY: the instance is live; the buffers in `args` outlive the call.
         let code = unsafe { (self.lib.table.update)(self.inst, &mut args, &mut err) };

@@ -80,6 +80,9 @@ pub struct Instance {
     /// Each value reference's variable and type (indexed by the reference).
     vars: Vec<Option<(shipland_fmi::export::manifest::Var, Ty)>>,
     scratch: [f64; 1],
+    /// The last list of outputs read as numbers, resolved to (signal, element): a
+    /// master asks for the same list at every step.
+    get_plan: Option<GetPlan>,
     /// Time of the last successful step's end, seconds.
     pub last_successful_time: f64,
 }
@@ -142,6 +145,39 @@ fn flat<'a>(v: &'a Value, scratch: &'a mut [f64; 1]) -> &'a [f64] {
     }
 }
 
+/// A list of value references (of one type), and each one's signal and element.
+type GetPlan = (Vec<u32>, Ty, Vec<(usize, Option<usize>)>);
+
+/// Reads the outputs of `plan` (signal, element) into `out`, which must hold exactly
+/// their numbers; false (and `out` partly written) when it does not, or a signal holds
+/// no number: the general path then says why.
+fn read_plan(sim: &Simulation, plan: &[(usize, Option<usize>)], out: &mut [f64]) -> bool {
+    let mut at = 0;
+    for &(sig, elem) in plan {
+        let all: &[f64] = match sim.read(sig) {
+            Value::F64(x) => std::slice::from_ref(x),
+            Value::Vec3(a) => a,
+            Value::Array(a) => a,
+            _ => return false,
+        };
+        let part = match elem {
+            Some(k) => match all.get(k..k + 1) {
+                Some(p) => p,
+                None => return false,
+            },
+            None => all,
+        };
+        let Some(dst) = out.get_mut(at..at + part.len()) else {
+            return false;
+        };
+        for (d, x) in dst.iter_mut().zip(part) {
+            *d = *x;
+        }
+        at += part.len();
+    }
+    at == out.len()
+}
+
 impl Instance {
     /// Reads the manifest in `resources` and checks the token the importer gives.
     pub fn new(name: &str, token: &str, resources: &Path, sink: Sink, logging_on: bool) -> Result<Instance, String> {
@@ -182,6 +218,7 @@ impl Instance {
             mode: Mode::Instantiated,
             vars,
             scratch: [0.0],
+            get_plan: None,
             manifest,
             last_successful_time: 0.0,
         })
@@ -256,6 +293,7 @@ impl Instance {
         self.input_ix = input_ix;
         self.output_sig = output_sig;
         self.sim = Some(sim);
+        self.get_plan = None;
         self.changed_since_build = false;
         Ok(())
     }
@@ -354,6 +392,7 @@ impl Instance {
         self.changed = vec![false; self.params.len()];
         self.inputs = self.manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
         self.sim = None;
+        self.get_plan = None;
         self.mode = Mode::Instantiated;
         self.last_successful_time = 0.0;
     }
@@ -408,10 +447,21 @@ impl Instance {
         {
             self.ensure_built()?;
         }
+        if let (Some(sim), Some((list, pty, plan))) = (&self.sim, &self.get_plan)
+            && *pty == ty
+            && list.as_slice() == vrs
+            && read_plan(sim, plan, out)
+        {
+            return Ok(());
+        }
         let mut at = 0usize;
         let time = self.time();
+        let mut plan = Vec::with_capacity(vrs.len());
         for &vr in vrs {
             let (v, vty) = self.var_ty(vr)?;
+            if let (Target::Output(i), true) = (v.target, vty == ty) {
+                plan.push((self.output_sig[i], v.element));
+            }
             if vty != ty {
                 return Err(format!(
                     "variable `{}` (vr {vr}) is not of this type",
@@ -450,11 +500,16 @@ impl Instance {
             let dst = out
                 .get_mut(at..at + part.len())
                 .ok_or_else(|| format!("{room} values asked for, the variables have more"))?;
-            dst.copy_from_slice(part);
+            for (d, x) in dst.iter_mut().zip(part) {
+                *d = *x;
+            }
             at += part.len();
         }
         if at != out.len() {
             return Err(format!("{} values asked for, the variables have {at}", out.len()));
+        }
+        if plan.len() == vrs.len() && ty == Ty::Float64 && self.sim.is_some() {
+            self.get_plan = Some((vrs.to_vec(), ty, plan));
         }
         Ok(())
     }
@@ -508,7 +563,27 @@ impl Instance {
     pub fn set_numbers(&mut self, vrs: &[u32], ty: Ty, values: &[f64], ints: Option<&[i64]>) -> Result<(), String> {
         let mut at = 0usize;
         for &vr in vrs {
-            let v = self.var(vr)?;
+            let (v, vty) = self.var_ty(vr)?;
+            // The step loop's case, a scalar input in step mode, set in place.
+            if let (Target::Input(i), None, true, Mode::Step) = (v.target, v.element, vty == ty, self.mode)
+                && let (Some(&x), Some(sim)) = (values.get(at), &mut self.sim)
+                && let Value::F64(old) = &mut self.inputs[i]
+                && ints.is_none()
+            {
+                if !x.is_finite() {
+                    return Err(format!(
+                        "`{}` set to {x}: only finite numbers",
+                        self.manifest.inputs[i].name
+                    ));
+                }
+                if *old != x {
+                    *old = x;
+                    sim.set_input(self.input_ix[i], &Value::F64(x))
+                        .map_err(|e| e.to_string())?;
+                }
+                at += 1;
+                continue;
+            }
             self.settable(&v)?;
             if self.ty_of(v.target) != ty {
                 return Err(format!(
