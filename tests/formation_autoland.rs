@@ -55,3 +55,47 @@ fn every_uav_of_a_calm_formation_lands_in_its_slot() {
         );
     }
 }
+
+#[test]
+fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
+    // The calm 3-UAV formation with a 3 s radio outage at t = 160 s, while uav1 (first
+    // in the landing order) is on the glideslope: its fix grows older than 1.5 s, it
+    // waves off and goes around. When it starts its new approach (t ≈ 197 s) uav3 is
+    // on the glideslope and uav2 is 7 s from its slot, too near to re-plan: it keeps
+    // its reference. The planner re-plans uav1 alone into the first slot Δ after
+    // the last one given (uav2's).
+    let r = run_results(
+        "models/formation_3uav.ron",
+        "formation_wave_off_replan",
+        &["radio.outages=[(160.0, 3.0)]"],
+    );
+    let p = &r["planner"];
+    assert_eq!(r["guidance1"]["approach.wave_offs"], 1, "{}", r["guidance1"]);
+    assert_eq!(p["replans"], 1, "{p}");
+    assert_eq!(p["replan1.feasible"], true, "{p}");
+    assert_eq!(p["replan1.uavs"], "uav1", "{p}");
+    assert_eq!(p["replan1.landing_order"], "uav1", "{p}");
+    // The re-plan comes after the go-around, the second after its new approach began.
+    let go_around_end = result_num(&r, "planner", "replan1.at_s") - 1.0;
+    assert!(go_around_end > 163.0, "{p}");
+    let slot = |k: u32| result_num(&r, "planner", &format!("uav{k}.slot_time_s"));
+    // uav2 and uav3 keep the slots of the first plan (uav1, uav3, uav2 at 30 s
+    // intervals); uav1's is the next.
+    let (s1, s2, s3) = (slot(1), slot(2), slot(3));
+    assert!((s2 - s3 - 30.0).abs() < 1e-6, "{s2} {s3}");
+    assert!((s1 - s2 - 30.0).abs() < 1e-6, "{s1} {s2}");
+    for k in 1..=3 {
+        let error = result_num(&r, "planner", &format!("uav{k}.slot_error_s"));
+        assert!(error.abs() <= 1.0, "uav{k} {error} s off its slot");
+        assert_eq!(
+            r[format!("net{k}")]["impact.captured"],
+            true,
+            "uav{k} {}",
+            r[format!("net{k}")]
+        );
+    }
+    // uav1 lands last, after the go-around, and stays clear of the others.
+    assert!(result_num(&r, "net1", "impact.time_s") > result_num(&r, "net2", "impact.time_s"));
+    let least = result_num(&r, "sep", "least_m");
+    assert!(least >= 50.0, "least separation {least} m ({})", r["sep"]["least_pair"]);
+}

@@ -15,8 +15,28 @@
 //! current time in {U} (the plan's cubic Hermite interpolation between nodes,
 //! carried along with the net), which its path follower tracks in segment 1; at its
 //! arrival at the glideslope's top the reference ends (`valid` false) and the
-//! follower captures the glideslope. Re-planning on events (a wave-off, a UAV added)
-//! is not done yet: the plan is made once.
+//! follower captures the glideslope.
+//!
+//! **Re-planning on a wave-off.** When a UAV that waved off starts its new approach
+//! (its path follower's `segment` goes from 3, going around, to 1), the planner
+//! measures the tracks again over the next second and re-plans, from their states
+//! at the new publication `solve_delay_s` later, every UAV then on segment 1 that
+//! has not reached the glideslope: the one that went around, and those still on
+//! their way whose slot is at least one slot interval after the publication (one
+//! nearer its slot keeps its reference: too near the end to re-plan). Those on their
+//! way keep their slots, in their old order, at the slot interval of the plan
+//! before (the first of them fixes the new plan's first arrival); the UAV that went
+//! around takes the next slot after them; with none on their way it takes the first
+//! slot at least one interval after the last slot given (a later one if it cannot
+//! make that). UAVs on the glideslope or going around are not in the re-plan (the
+//! latter re-plan when they start their own new approach), so the re-plan's
+//! separation constraint covers the UAVs in it only; the separation monitor
+//! measures every pair. A re-plan that is not feasible is not sent: every UAV keeps
+//! the reference it had (the one that went around has none, and flies its straight
+//! line to the glideslope's top). Each re-plan is reported (`replans`,
+//! `replanN.*`); the per-UAV slot reports are the last slot each was given. A UAV
+//! added during the run is not planned for: the number of UAVs is fixed by the
+//! graph.
 //!
 //! **A plan that cannot meet the constraints is never sent as good.** The planner
 //! then widens the slots (Δ × 1.5, twice at most); if no plan is feasible, every
@@ -25,8 +45,8 @@
 //! false, and the log and `summary.json` name each violated constraint and by how
 //! much.
 
-use crate::plan::Plan;
-use crate::problem::{Arrival, Direction, Problem, UavStart};
+use crate::plan::{Plan, UavPlan};
+use crate::problem::{Arrival, Direction, LandingOrder, Problem, UavStart};
 use serde::{Deserialize, Serialize};
 use shipland_framework::component::{
     Builder, Component, FinishCtx, InputPort, LogLevel, Message, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
@@ -66,17 +86,43 @@ struct Track {
     last: Option<([f64; 3], f64)>,
 }
 
+/// A UAV's plan as published: from `t0` on, carried along with the net's velocity
+/// at that instant (the plan is made in the ship's frame).
+#[derive(Serialize, Deserialize, Clone, Debug)]
+struct Flown {
+    plan: UavPlan,
+    t0: f64,
+    net_velocity: [f64; 3],
+}
+
 #[derive(Serialize, Deserialize, Clone, Debug, Default)]
 struct PlannerState {
     tracks: Vec<Track>,
-    /// The plan's publication instant, and the net's velocity it is carried with.
+    /// The first plan's publication instant (None until a feasible one is made).
     published_at: Option<f64>,
-    net_velocity: [f64; 3],
-    /// The plan (None until made, or when no plan was feasible).
-    plan: Option<Plan>,
+    /// Each UAV's reference: its part of the last feasible plan that included it.
+    #[serde(default)]
+    refs: Vec<Option<Flown>>,
     planned: bool,
-    /// When each UAV's path follower captured the glideslope.
+    /// When each UAV's path follower captured the glideslope (cleared when it goes
+    /// around: it arrives again).
     arrived: Vec<Option<f64>>,
+    /// Each UAV's path-follower segment at the last update.
+    #[serde(default)]
+    segments: Vec<i64>,
+    /// Each UAV's slot (absolute time, s), as the last plan that included it gave.
+    #[serde(default)]
+    slots: Vec<Option<f64>>,
+    /// The slot interval of the plan in use.
+    #[serde(default)]
+    interval_s: f64,
+    /// The start of the tracks' window, and when a re-plan is due.
+    #[serde(default)]
+    track_from_s: f64,
+    #[serde(default)]
+    replan_at: Option<f64>,
+    #[serde(default)]
+    replans: u32,
 }
 
 /// Kind `formation_planner`; see the module doc.
@@ -173,6 +219,10 @@ impl Kind for FormationPlanner {
             state: PlannerState {
                 tracks: vec![Track::default(); n],
                 arrived: vec![None; n],
+                segments: vec![0; n],
+                slots: vec![None; n],
+                refs: vec![None; n],
+                track_from_s: p.plan_at_s - 1.0,
                 ..PlannerState::default()
             },
             p,
@@ -210,14 +260,15 @@ fn norm(a: [f64; 3]) -> f64 {
 impl FormationPlanner {
     /// The problem at the planning instant `t`, from the inputs; `None` while a
     /// track or the glideslope is not ready.
-    fn problem_now(&self, ctx: &UpdateCtx<'_>, t_pub: f64) -> Option<(Problem, [f64; 3])> {
+    fn problem_now(&self, ctx: &UpdateCtx<'_>, t_pub: f64, which: &[usize]) -> Option<(Problem, [f64; 3])> {
         if !ctx.input(self.glideslope_valid) {
             return None;
         }
         let mut pr = self.problem.clone();
         let v_net = ctx.input(self.net_velocity);
         let mut uavs = Vec::new();
-        for (k, tr) in self.state.tracks.iter().enumerate() {
+        for &k in which {
+            let tr = &self.state.tracks[k];
             let ((p1, t1), (p2, t2)) = (tr.first?, tr.last?);
             if t2 - t1 < 0.5 {
                 return None;
@@ -255,6 +306,120 @@ impl FormationPlanner {
         };
         pr.wind_mps = sub(self.p.wind_mps, v_net);
         Some((pr, v_net))
+    }
+
+    /// Publishes `plan` (feasible) at `t_pub`, carried with the net's velocity
+    /// `v_net`: each UAV's reference and slot, reported and logged.
+    fn adopt(
+        &mut self,
+        ctx: &mut UpdateCtx<'_>,
+        what: &str,
+        plan: Plan,
+        (t_pub, v_net, interval): (f64, [f64; 3], f64),
+    ) {
+        ctx.log(
+            LogLevel::Info,
+            format!(
+                "{what} published at {t_pub} s: landing order {}, slots {interval} s apart",
+                plan.landing_order.join(", ")
+            ),
+        );
+        for u in plan.uavs {
+            ctx.report(&format!("{}.slot_time_s", u.name), t_pub + u.slot_time_s);
+            ctx.report(&format!("{}.planned_arrival_s", u.name), t_pub + u.arrival_time_s);
+            if let Some(k) = self.names.iter().position(|n| *n == u.name) {
+                self.state.slots[k] = Some(t_pub + u.slot_time_s);
+                self.state.refs[k] = Some(Flown {
+                    plan: u,
+                    t0: t_pub,
+                    net_velocity: v_net,
+                });
+            }
+        }
+        self.state.published_at.get_or_insert(t_pub);
+        self.state.interval_s = interval;
+    }
+
+    /// The re-plan after a wave-off (see the module doc), at `t`; waits while a
+    /// track or the glideslope is not ready.
+    fn replan(&mut self, ctx: &mut UpdateCtx<'_>, t: f64) -> Result<(), StepError> {
+        let t_pub = t + self.p.solve_delay_s;
+        let s = &self.state;
+        let interval = if s.interval_s > 0.0 {
+            s.interval_s
+        } else {
+            self.problem.schedule.interval_s
+        };
+        // On segment 1 and not due at its slot within an interval (those keep their
+        // references: too near the end to re-plan).
+        let which: Vec<usize> = (0..self.names.len())
+            .filter(|&k| s.segments[k] == 1 && s.arrived[k].is_none())
+            .filter(|&k| s.slots[k].is_none_or(|slot| slot <= t || slot - t_pub >= interval))
+            .collect();
+        if which.is_empty() {
+            self.state.replan_at = None;
+            return Ok(());
+        }
+        let Some((mut problem, v_net)) = self.problem_now(ctx, t_pub, &which) else {
+            return Ok(());
+        };
+        self.state.replan_at = None;
+        self.state.replans += 1;
+        let n = self.state.replans;
+        let s = &self.state;
+        // Those on their way keep their slots, in their order; the others follow.
+        let mut kept: Vec<(f64, usize)> = which
+            .iter()
+            .filter_map(|&k| s.slots[k].filter(|&slot| slot > t_pub).map(|slot| (slot, k)))
+            .collect();
+        kept.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut order: Vec<usize> = kept.iter().map(|&(_, k)| k).collect();
+        let rest: Vec<usize> = which.iter().copied().filter(|k| !order.contains(k)).collect();
+        order.extend(rest);
+        // The first slot at least one interval after the last slot given to a UAV
+        // not in this plan.
+        let earliest = (0..self.names.len())
+            .filter(|k| !which.contains(k))
+            .filter_map(|k| s.slots[k])
+            .fold(f64::NEG_INFINITY, f64::max)
+            + interval;
+        problem.schedule.interval_s = interval;
+        problem.schedule.order = LandingOrder::Given(order.iter().map(|&k| self.names[k].clone()).collect());
+        problem.schedule.first_arrival_s = kept.first().map(|&(slot, _)| slot - t_pub);
+        let names: Vec<String> = which.iter().map(|&k| self.names[k].clone()).collect();
+        ctx.report(&format!("replan{n}.at_s"), t);
+        ctx.report(&format!("replan{n}.published_at_s"), t_pub);
+        ctx.report(&format!("replan{n}.uavs"), names.join(", "));
+        let (mut plan, mut interval) = self.solve(problem.clone(), ctx)?;
+        if problem.schedule.first_arrival_s.is_none()
+            && let Some(first) = plan.uavs.iter().map(|u| u.slot_time_s).reduce(f64::min)
+            && t_pub + first < earliest
+        {
+            // Free, it would arrive too soon after the last slot given: fix its slot.
+            problem.schedule.first_arrival_s = Some(earliest - t_pub);
+            (plan, interval) = self.solve(problem, ctx)?;
+        }
+        ctx.report(&format!("replan{n}.feasible"), plan.feasible);
+        ctx.report(&format!("replan{n}.landing_order"), plan.landing_order.join(", "));
+        ctx.report(&format!("replan{n}.slot_interval_s"), interval);
+        if let Some(l) = &plan.least_separation {
+            ctx.report(&format!("replan{n}.planned_least_separation_m"), l.distance_m);
+        }
+        ctx.report("replans", n);
+        if plan.feasible {
+            self.adopt(ctx, &format!("re-plan {n}"), plan, (t_pub, v_net, interval));
+        } else {
+            let why = describe(&plan);
+            ctx.report(&format!("replan{n}.violations"), why.clone());
+            ctx.log(
+                LogLevel::Error,
+                format!(
+                    "re-plan {n} is not feasible: {why}; the plan before stays, and {} fly their straight lines",
+                    names.join(", ")
+                ),
+            );
+        }
+        Ok(())
     }
 
     /// Solves, widening the slots up to twice if it must; the last plan tried.
@@ -300,23 +465,20 @@ impl Component for FormationPlanner {
         let t = ctx.time_s();
         let s = &self.state;
         for (k, &port) in self.reference.iter().enumerate() {
-            let point = match (&s.plan, s.published_at) {
-                (Some(plan), Some(t0)) if t >= t0 => plan.uavs.iter().find(|u| u.name == self.names[k]).and_then(|u| {
-                    // Ends at the arrival: the follower captures the glideslope there.
-                    let tau = t - t0;
-                    (tau <= u.arrival_time_s)
-                        .then(|| crate::plan::state_at(&u.nodes, tau))
-                        .flatten()
-                        .map(|(p, v, airspeed)| ReferencePoint {
-                            position: add_scaled(p, s.net_velocity, tau),
-                            velocity: add_scaled(v, s.net_velocity, 1.0),
-                            time_s: t,
-                            valid: true,
-                            airspeed,
-                        })
-                }),
-                _ => None,
-            };
+            let point = s.refs[k].as_ref().filter(|f| t >= f.t0).and_then(|f| {
+                // Ends at the arrival: the follower captures the glideslope there.
+                let tau = t - f.t0;
+                (tau <= f.plan.arrival_time_s)
+                    .then(|| crate::plan::state_at(&f.plan.nodes, tau))
+                    .flatten()
+                    .map(|(p, v, airspeed)| ReferencePoint {
+                        position: add_scaled(p, f.net_velocity, tau),
+                        velocity: add_scaled(v, f.net_velocity, 1.0),
+                        time_s: t,
+                        valid: true,
+                        airspeed,
+                    })
+            });
             let value = point.map_or_else(
                 || ValueType::Message(reference::message_type()).zero(),
                 |p| p.to_value(),
@@ -325,7 +487,7 @@ impl Component for FormationPlanner {
                 ctx.set(port, &fields);
             }
         }
-        let live = s.plan.is_some() && s.published_at.is_some_and(|t0| t >= t0);
+        let live = s.published_at.is_some_and(|t0| t >= t0);
         ctx.set(self.plan_valid, live);
         Ok(())
     }
@@ -333,11 +495,27 @@ impl Component for FormationPlanner {
     fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
         let t = ctx.time_s();
         for k in 0..self.segment.len() {
-            if self.state.arrived[k].is_none() && ctx.input(self.segment[k]) == 2 {
+            let seg = ctx.input(self.segment[k]);
+            let before = std::mem::replace(&mut self.state.segments[k], seg);
+            if seg == 3 {
+                // Going around: it will arrive again.
+                self.state.arrived[k] = None;
+            }
+            if self.state.arrived[k].is_none() && seg == 2 {
                 self.state.arrived[k] = Some(t);
             }
+            if before == 3 && seg == 1 && self.state.planned && self.state.replan_at.is_none() {
+                // A new approach after a wave-off: measure the tracks again, then re-plan.
+                ctx.log(
+                    LogLevel::Info,
+                    format!("{} starts a new approach: re-planning in 1 s", self.names[k]),
+                );
+                self.state.replan_at = Some(t + 1.0);
+                self.state.track_from_s = t;
+                self.state.tracks.iter_mut().for_each(|tr| *tr = Track::default());
+            }
         }
-        if self.state.planned {
+        if self.state.planned && self.state.replan_at.is_none() {
             return Ok(());
         }
         // The tracks: the first fix of the last second before planning, the latest.
@@ -347,18 +525,25 @@ impl Component for FormationPlanner {
             }
             let fix = (ctx.input(self.position[k]), ctx.input(self.measured_at[k]));
             let tr = &mut self.state.tracks[k];
-            if fix.1 >= self.p.plan_at_s - 1.0 {
+            if fix.1 >= self.state.track_from_s {
                 if tr.first.is_none() {
                     tr.first = Some(fix);
                 }
                 tr.last = Some(fix);
             }
         }
+        if let Some(at) = self.state.replan_at {
+            if t + 1e-9 >= at {
+                self.replan(ctx, t)?;
+            }
+            return Ok(());
+        }
         if t + 1e-9 < self.p.plan_at_s {
             return Ok(());
         }
         let t_pub = t + self.p.solve_delay_s;
-        let Some((problem, v_net)) = self.problem_now(ctx, t_pub) else {
+        let all: Vec<usize> = (0..self.names.len()).collect();
+        let Some((problem, v_net)) = self.problem_now(ctx, t_pub, &all) else {
             return Ok(());
         };
         let (plan, interval) = self.solve(problem, ctx)?;
@@ -379,16 +564,7 @@ impl Component for FormationPlanner {
             ctx.report("planned_least_separation_m", l.distance_m);
         }
         if plan.feasible {
-            ctx.log(
-                LogLevel::Info,
-                format!(
-                    "plan published at {t_pub} s: landing order {}, slots {interval} s apart",
-                    plan.landing_order.join(", ")
-                ),
-            );
-            self.state.published_at = Some(t_pub);
-            self.state.net_velocity = v_net;
-            self.state.plan = Some(plan);
+            self.adopt(ctx, "plan", plan, (t_pub, v_net, interval));
         } else {
             let why = describe(&plan);
             ctx.report("violations", why.clone());
@@ -403,12 +579,10 @@ impl Component for FormationPlanner {
     fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
         // Each UAV's arrival at the glideslope's top (its capture, at the planner's
         // rate) against its slot.
-        if let (Some(plan), Some(t0)) = (&self.state.plan, self.state.published_at) {
-            for (k, name) in self.names.iter().enumerate() {
-                if let (Some(t), Some(u)) = (self.state.arrived[k], plan.uavs.iter().find(|u| &u.name == name)) {
-                    ctx.report(&format!("{name}.arrived_s"), t);
-                    ctx.report(&format!("{name}.slot_error_s"), t - (t0 + u.slot_time_s));
-                }
+        for (k, name) in self.names.iter().enumerate() {
+            if let (Some(t), Some(slot)) = (self.state.arrived[k], self.state.slots[k]) {
+                ctx.report(&format!("{name}.arrived_s"), t);
+                ctx.report(&format!("{name}.slot_error_s"), t - slot);
             }
         }
         if !self.state.planned {
