@@ -68,3 +68,27 @@ fn an_autoland_run_gets_its_approach_in_the_nets_frame_and_the_net_at_impact() {
         "no net outline at the impact"
     );
 }
+
+#[test]
+fn a_formation_run_gets_its_planned_and_flown_paths_and_its_arrivals() {
+    let dir = common::scratch("plot_formation");
+    let run = dir.join("run");
+    let out = common::shipland(&["run", "models/formation_3uav.ron", "--out", run.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    let out = common::shipland(&["plot", run.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    let svg = |name: &str| std::fs::read_to_string(run.join(format!("{name}.svg"))).unwrap();
+    let p = svg("plan_vs_flown");
+    for k in 1..=3 {
+        for text in [format!("uav{k} planned (every 5 s)"), format!("uav{k} flown")] {
+            assert!(p.contains(&text), "plan_vs_flown.svg lacks `{text}`");
+        }
+    }
+    for view in ["top view", "side view", "front view"] {
+        assert!(p.contains(view), "plan_vs_flown.svg lacks its {view}");
+    }
+    let a = svg("arrivals");
+    for text in ["uav1 arrives", "uav2 arrives", "uav3 arrives", "slot", "arrival − slot"] {
+        assert!(a.contains(text), "arrivals.svg lacks `{text}`");
+    }
+}

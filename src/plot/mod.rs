@@ -13,7 +13,8 @@
 //! - `attitude`: every `*.euler` (Vec3 \[rad\]) in degrees against time;
 //! - `controls`: bank `*.phi`, load factor `*.n_z`, throttle `*.delta_t` and thrust
 //!   `*.thrust` against time (figure 9);
-//! - `signals`: every scalar signal against time, when none of the above applies.
+//! - `signals`: every scalar signal against time, when none of the above applies;
+//! - `plan_vs_flown` and `arrivals`, for a formation's run: see [`formation`].
 //!
 //! A plan file (`.json`, what `shipland plan` writes) is drawn by [`plan`] instead.
 //!
@@ -21,12 +22,21 @@
 //! font libraries.
 
 pub mod figure;
+pub mod formation;
 pub mod plan;
 
 use figure::{Figure, Legend, Panel, Series, Style};
 use shipland_framework::record::{Record, SignalInfo};
 use shipland_framework::value::{Value, ValueType};
 use std::path::{Path, PathBuf};
+
+/// The three projections of a path in {U}: (title, axis a, axis b, a's label,
+/// b's label).
+pub const VIEWS: [(&str, usize, usize, &str, &str); 3] = [
+    ("top view", 0, 1, "East x [m]", "North y [m]"),
+    ("side view", 0, 2, "East x [m]", "Up z [m]"),
+    ("front view", 1, 2, "North y [m]", "Up z [m]"),
+];
 
 /// The figures drawn from one record, before rendering.
 pub fn figures_of(record: &Record) -> Vec<Figure> {
@@ -44,11 +54,7 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
     let mut positions = named(".position", &ValueType::Vec3);
     positions.extend(named(".net_center", &ValueType::Vec3));
     if !positions.is_empty() {
-        let views = [
-            ("top view", 0, 1, "East x [m]", "North y [m]"),
-            ("side view", 0, 2, "East x [m]", "Up z [m]"),
-            ("front view", 1, 2, "North y [m]", "Up z [m]"),
-        ];
+        let views = VIEWS;
         let panels = views
             .iter()
             .map(|(title, a, b, xl, yl)| Panel {
@@ -424,6 +430,7 @@ pub fn plot_run(run: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let mut figs = figures_of(&record);
     let region = record_path.parent().and_then(capture_region);
     figs.extend(approach_figure(&record, region.as_ref()));
+    figs.extend(formation::figures(&record, record_path.parent()));
     if figs.is_empty() {
         return Err(format!(
             "{}: the record holds no signal to plot; record some with `record: [(signals: [\"*\"])]`",

@@ -29,11 +29,7 @@ pub fn figures_of_plan(plan: &Plan, stem: &str) -> Vec<Figure> {
 
     // Where the paths end, and the straight follow-on down the glideslope after it.
     let end = plan.uavs.iter().find_map(|u| u.nodes.last().map(|n| (u, n.position_m)));
-    let views = [
-        ("top view", 0, 1, "East x [m]", "North y [m]"),
-        ("side view", 0, 2, "East x [m]", "Up z [m]"),
-        ("front view", 1, 2, "North y [m]", "Up z [m]"),
-    ];
+    let views = super::VIEWS;
     let panels = views
         .iter()
         .map(|(title, a, b, xl, yl)| {
