@@ -249,7 +249,13 @@ pub fn summary(path: &Path, problem: &Problem, plan: &Plan) -> String {
             p.iterations,
             p.evaluations,
             if p.converged { "converged" } else { "not converged" },
-            if p.feasible { "feasible" } else { "infeasible" }
+            // The search's own test, with the problem's margin on every limit; the
+            // plan's feasibility is the check of its limits without it.
+            if p.feasible {
+                "G < ε"
+            } else {
+                "G ≥ ε (inside a limit's margin)"
+            }
         );
     }
     s

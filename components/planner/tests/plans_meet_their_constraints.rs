@@ -90,6 +90,51 @@ fn one_uav_from_ahead_turns_back() {
     }
 }
 
+/// The paper's fig. 3, the shipped `models/planning/whole_approach_problem.ron`: a
+/// whole landing approach, from 1.5 km astern and 300 m to the side of the net to
+/// 25 m before it, arriving along the glideslope (γ* = 6°) at v_c: the path
+/// captures the glideslope's line on its own and flies down it. The floor is 5 m
+/// above the sea for the last metres (the net's centre is at 10 m).
+#[test]
+fn a_whole_approach_to_just_before_the_net() {
+    let file = Problem::from_ron_str(
+        include_str!("../../../models/planning/whole_approach_problem.ron"),
+        "whole_approach_problem.ron",
+    )
+    .unwrap();
+    let (gamma, before) = (6.0_f64.to_radians(), 25.0);
+    let Arrival::Glideslope { top_m, length_m, .. } = file.arrival else {
+        panic!("a glideslope arrival expected")
+    };
+    let want = [-before * gamma.cos(), 0.0, 10.0 + before * gamma.sin()];
+    assert!(
+        (0..3).all(|i| (top_m[i] - want[i]).abs() < 0.01) && length_m == before,
+        "{top_m:?}"
+    );
+    for method in [Method::NelderMead, Method::HookeJeeves] {
+        let mut p = file.clone();
+        p.solver.method = method;
+        let plan = assert_holds(&p, &format!("{method:?}"));
+        let nodes = &plan.uavs[0].nodes;
+        let last = nodes.last().unwrap();
+        assert!(
+            last.position_m[0] > -26.0 && last.position_m[2] < 13.0,
+            "{:?}",
+            last.position_m
+        );
+        // It comes down from 80 m to 12.6 m, the last 100 m of track near the
+        // glideslope's line (within 3 m of its height there).
+        for n in nodes.iter().filter(|n| n.position_m[0] > -125.0) {
+            let on_line = 10.0 - n.position_m[0] * gamma.tan();
+            assert!(
+                (n.position_m[2] - on_line).abs() < 3.0,
+                "{:?} against {on_line}",
+                n.position_m
+            );
+        }
+    }
+}
+
 #[test]
 fn three_uav_formation() {
     for method in [Method::NelderMead, Method::HookeJeeves] {
