@@ -223,6 +223,8 @@ fn a_communication_step_that_is_not_whole_base_steps_is_an_error_of_the_fmu_nami
 
 #[test]
 fn fmpy_validates_exported_fmus_and_flies_the_exported_uav_as_the_native_model() {
+    // Validated: the UAV subgraph, a whole graph, a component, and one with message
+    // ports (the formation's planner), each in both standards.
     let Some(python) = std::env::var_os("SHIPLAND_PYTHON") else {
         println!("note: SHIPLAND_PYTHON is not set; skipping the FMPy checks of exported FMUs");
         return;
@@ -247,6 +249,13 @@ fn fmpy_validates_exported_fmus_and_flies_the_exported_uav_as_the_native_model()
             Some("wind"),
             fmi,
             &dir.join(format!("wind{fmi}.fmu")),
+        ));
+        // Message ports: one variable per field.
+        fmus.push(exported(
+            "models/formation_3uav.ron",
+            Some("planner"),
+            fmi,
+            &dir.join(format!("planner{fmi}.fmu")),
         ));
     }
     // The native UAV model alone, driven with its inputs at their start values and a
@@ -436,4 +445,97 @@ fn several_instances_of_an_exported_fmu_run_apart_and_their_state_is_saved_and_r
     let first = trace(&mut sim);
     sim.load_state(&saved).unwrap();
     assert_eq!(trace(&mut sim), first);
+}
+
+/// The formation's planner, whose outputs `referenceK` are messages, exported: one
+/// variable per field (`reference1.position`, `reference1.valid`, …), which the FMU
+/// computes as the native block does. The graph runs the FMU beside the native
+/// planner, fed by the same signals, and the record holds both: every field of
+/// every reference, at every one of the planner's 20 Hz steps, is the same bits.
+#[test]
+fn a_part_with_message_ports_exports_each_field_and_computes_it_as_the_native_part() {
+    let dir = common::scratch("fmi-export-messages");
+    let graph = "models/formation_3uav.ron";
+    for fmi in ["3", "2"] {
+        let fmu = exported(graph, Some("planner"), fmi, &dir.join(format!("planner_{fmi}.fmu")));
+        // As the importer sees it: a variable per field, with the field's type and unit.
+        let info = common::text(&common::shipland(&["fmu", "info", &fmu.display().to_string()]).stdout);
+        for line in [
+            "output reference1_position Vec3 [m]",
+            "output reference1_valid bool [1]",
+            "output reference3_airspeed f64 [m/s]",
+            "output plan_valid bool [1]",
+            "input position1 Vec3 [m]",
+        ] {
+            assert!(info.contains(line), "FMI {fmi}: no `{line}` in\n{info}");
+        }
+        // The planner and its FMU side by side.
+        let mut s = std::fs::read_to_string(common::root().join(graph)).unwrap();
+        let models = common::root().join("models");
+        for key in ["params_file: \"", "graph: \"", "problem_file: \""] {
+            s = s.replace(key, &format!("{key}{}/", models.display()));
+        }
+        let feeds: Vec<String> = s
+            .lines()
+            .filter_map(|l| {
+                let l = l.trim().trim_end_matches(',');
+                let (from, to) = l.trim_matches('"').split_once(" -> ")?;
+                to.strip_prefix("planner.").map(|p| format!("\"{from} -> twin.{p}\","))
+            })
+            .collect();
+        assert!(feeds.len() > 20, "{feeds:?}");
+        let at = s.find("    connections: [\n").unwrap() + "    connections: [\n".len();
+        s.insert_str(at, &format!("        {}\n", feeds.join(" ")));
+        let at = s.find("        (name: \"planner\"").unwrap();
+        s.insert_str(
+            at,
+            &format!(
+                "        (name: \"twin\", kind: \"fmu\", path: \"{}\"),\n",
+                fmu.display()
+            ),
+        );
+        let r = s.find("    record: [").unwrap();
+        let e = r + s[r..].find("\n    ],").unwrap() + "\n    ],".len();
+        s.replace_range(
+            r..e,
+            "    record: [(signals: [\"planner.*\", \"twin.*\"], rate_hz: 20)],",
+        );
+        let out = run(&dir, &format!("twin_{fmi}"), &s);
+        let rec = shipland_framework::record::Record::open(&out.join("record")).unwrap();
+        let mut compared = 0;
+        for k in 1..=3 {
+            let native = rec.series(&format!("planner.reference{k}")).unwrap();
+            let names = ["position", "velocity", "time", "valid", "airspeed"];
+            let twin: Vec<_> = names
+                .iter()
+                .map(|f| {
+                    rec.series(&format!("twin.reference{k}_{f}"))
+                        .unwrap_or_else(|| panic!("no twin.reference{k}_{f}"))
+                })
+                .collect();
+            let mut valid = 0;
+            for (n, (t, v)) in native.iter().enumerate() {
+                let shipland_framework::value::Value::Message(fields) = v else {
+                    panic!("not a message")
+                };
+                for (f, name) in names.iter().enumerate() {
+                    let (tt, w) = &twin[f][n];
+                    assert_eq!(tt, t);
+                    let bits = |v: &shipland_framework::value::Value| match v {
+                        shipland_framework::value::Value::F64(x) => vec![x.to_bits()],
+                        shipland_framework::value::Value::Vec3(a) => a.iter().map(|x| x.to_bits()).collect(),
+                        shipland_framework::value::Value::Array(a) => a.iter().map(|x| x.to_bits()).collect(),
+                        shipland_framework::value::Value::Bool(b) => vec![u64::from(*b)],
+                        other => panic!("{other:?}"),
+                    };
+                    assert_eq!(bits(&fields[f]), bits(w), "FMI {fmi}: reference{k}.{name} at {t:?}");
+                    compared += 1;
+                }
+                valid += usize::from(matches!(fields[3], shipland_framework::value::Value::Bool(true)));
+            }
+            // The plan was flown: the reference was valid for minutes.
+            assert!(valid > 1000, "reference{k} valid at {valid} samples");
+        }
+        assert!(compared > 10_000, "{compared}");
+    }
 }

@@ -145,16 +145,40 @@ fn flat<'a>(v: &'a Value, scratch: &'a mut [f64; 1]) -> &'a [f64] {
     }
 }
 
-/// A list of value references (of one type), and each one's signal and element.
-type GetPlan = (Vec<u32>, Ty, Vec<(usize, Option<usize>)>);
+/// The value a variable reads from its model's value: itself, or its message field.
+fn field_of(v: &Value, field: Option<usize>) -> &Value {
+    match (field, v) {
+        (Some(k), Value::Message(fields)) => fields.get(k).unwrap_or(v),
+        _ => v,
+    }
+}
 
-/// Reads the outputs of `plan` (signal, element) into `out`, which must hold exactly
-/// their numbers; false (and `out` partly written) when it does not, or a signal holds
-/// no number: the general path then says why.
-fn read_plan(sim: &Simulation, plan: &[(usize, Option<usize>)], out: &mut [f64]) -> bool {
+/// The value of the model's input that manifest input `k` feeds: its own value, or
+/// (a message field) the message of every field variable of that input.
+fn model_input(ports: &[shipland_fmi::export::manifest::Port], values: &[Value], k: usize) -> Value {
+    if ports[k].field.is_none() {
+        return values[k].clone();
+    }
+    let mut fields: Vec<(usize, Value)> = ports
+        .iter()
+        .zip(values)
+        .filter(|(p, _)| p.source == ports[k].source)
+        .filter_map(|(p, v)| p.field.map(|f| (f, v.clone())))
+        .collect();
+    fields.sort_by_key(|(f, _)| *f);
+    Value::Message(fields.into_iter().map(|(_, v)| v).collect())
+}
+
+/// A list of value references (of one type), and each one's signal and element.
+type GetPlan = (Vec<u32>, Ty, Vec<(usize, Option<usize>, Option<usize>)>);
+
+/// Reads the outputs of `plan` (signal, message field, element) into `out`, which
+/// must hold exactly their numbers; false (and `out` partly written) when it does
+/// not, or a signal holds no number: the general path then says why.
+fn read_plan(sim: &Simulation, plan: &[(usize, Option<usize>, Option<usize>)], out: &mut [f64]) -> bool {
     let mut at = 0;
-    for &(sig, elem) in plan {
-        let all: &[f64] = match sim.read(sig) {
+    for &(sig, field, elem) in plan {
+        let all: &[f64] = match field_of(sim.read(sig), field) {
             Value::F64(x) => std::slice::from_ref(x),
             Value::Vec3(a) => a,
             Value::Array(a) => a,
@@ -287,7 +311,8 @@ impl Instance {
         }
         let mut sim = Simulation::new(model);
         for (k, &i) in input_ix.iter().enumerate() {
-            sim.set_input(i, &self.inputs[k]).map_err(|e| e.to_string())?;
+            let v = model_input(&self.manifest.inputs, &self.inputs, k);
+            sim.set_input(i, &v).map_err(|e| e.to_string())?;
         }
         sim.output().map_err(|e| e.to_string())?;
         self.input_ix = input_ix;
@@ -460,7 +485,7 @@ impl Instance {
         for &vr in vrs {
             let (v, vty) = self.var_ty(vr)?;
             if let (Target::Output(i), true) = (v.target, vty == ty) {
-                plan.push((self.output_sig[i], v.element));
+                plan.push((self.output_sig[i], self.manifest.outputs[i].field, v.element));
             }
             if vty != ty {
                 return Err(format!(
@@ -477,7 +502,10 @@ impl Instance {
                 Target::Input(i) => flat(&self.inputs[i], &mut self.scratch),
                 Target::Output(i) => {
                     let sim = self.sim.as_ref().ok_or("the model is not built")?;
-                    flat(sim.read(self.output_sig[i]), &mut self.scratch)
+                    flat(
+                        field_of(sim.read(self.output_sig[i]), self.manifest.outputs[i].field),
+                        &mut self.scratch,
+                    )
                 }
                 Target::Param(i) => match &self.params[i] {
                     PValue::Reals(x) => x,
@@ -524,11 +552,13 @@ impl Instance {
             let v = self.var(vr)?;
             let x = match v.target {
                 Target::Input(i) => &self.inputs[i],
-                Target::Output(i) => self
-                    .sim
-                    .as_ref()
-                    .ok_or("the model is not built")?
-                    .read(self.output_sig[i]),
+                Target::Output(i) => field_of(
+                    self.sim
+                        .as_ref()
+                        .ok_or("the model is not built")?
+                        .read(self.output_sig[i]),
+                    self.manifest.outputs[i].field,
+                ),
                 Target::Param(i) => match &self.params[i] {
                     PValue::Int(x) => {
                         out.push(*x);
@@ -567,6 +597,7 @@ impl Instance {
             // The step loop's case, a scalar input in step mode, set in place.
             if let (Target::Input(i), None, true, Mode::Step) = (v.target, v.element, vty == ty, self.mode)
                 && let (Some(&x), Some(sim)) = (values.get(at), &mut self.sim)
+                && self.manifest.inputs[i].field.is_none()
                 && let Value::F64(old) = &mut self.inputs[i]
                 && ints.is_none()
             {
@@ -626,10 +657,11 @@ impl Instance {
                     // An unchanged value is not set again: the next step's output pass
                     // is then the one already made (inputs count as fresh when they change).
                     if new != self.inputs[i] || self.sim.is_none() {
-                        if let Some(sim) = &mut self.sim {
-                            sim.set_input(self.input_ix[i], &new).map_err(|e| e.to_string())?;
-                        }
                         self.inputs[i] = new;
+                        if let Some(sim) = &mut self.sim {
+                            let v = model_input(&self.manifest.inputs, &self.inputs, i);
+                            sim.set_input(self.input_ix[i], &v).map_err(|e| e.to_string())?;
+                        }
                     }
                 }
                 Target::Param(i) => {

@@ -59,6 +59,10 @@ pub struct Port {
     pub shape: Option<String>,
     pub unit: String,
     pub description: String,
+    /// The field of the message `source` that this variable carries: a message
+    /// port is one variable per field, named `port.field`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<usize>,
 }
 
 /// A parameter of one component of the part.

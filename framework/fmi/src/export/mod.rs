@@ -237,6 +237,37 @@ fn find_part(graph: &Path, whole: &Model, part: Option<&str>) -> Result<Part, Er
     })
 }
 
+/// A port as variables: itself, or each field of a message (`name.field`, the
+/// field's index), with its type, unit and start value.
+fn fields_of(
+    name: &str,
+    ty: &ValueType,
+    unit: &str,
+    start: &Value,
+) -> Vec<(Option<usize>, String, ValueType, String, Value)> {
+    match ty {
+        ValueType::Message(m) => m
+            .fields
+            .iter()
+            .enumerate()
+            .map(|(k, f)| {
+                let start = match start {
+                    Value::Message(v) => v.get(k).cloned().unwrap_or_else(|| f.ty.zero()),
+                    _ => f.ty.zero(),
+                };
+                (
+                    Some(k),
+                    format!("{name}.{}", f.name),
+                    f.ty.clone(),
+                    f.unit.to_string(),
+                    start,
+                )
+            })
+            .collect(),
+        _ => vec![(None, name.to_string(), ty.clone(), unit.to_string(), start.clone())],
+    }
+}
+
 /// A port's FMI type and length.
 fn port_ty(name: &str, ty: &ValueType) -> Result<(Ty, usize, Option<String>), Error> {
     Ok(match ty {
@@ -247,7 +278,7 @@ fn port_ty(name: &str, ty: &ValueType) -> Result<(Ty, usize, Option<String>), Er
         ValueType::Array(n) => (Ty::Float64, *n, Some(format!("Array({n})"))),
         other => {
             return Err(invalid(format!(
-                "port `{name}` carries {other}, which an exported FMU cannot carry yet (numbers, booleans, Vec3 and arrays can); leave it out of the part"
+                "port `{name}` carries {other}, which an exported FMU cannot carry yet (numbers, booleans, Vec3, arrays and messages of them can); leave it out of the part"
             )));
         }
     })
@@ -350,10 +381,9 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
     let kinds = registry.with_plugins(&flat.plugins)?;
     let model = build_with(flat, registry, &load_opts)?;
 
-    // Ports.
+    // Ports: one variable per port, or per field of a message port (`port.field`).
     let mut inputs = Vec::new();
     for i in &model.inputs {
-        let (ty, len, shape) = port_ty(&i.name, &i.ty)?;
         let consumers: Vec<String> = i
             .consumers
             .iter()
@@ -367,37 +397,56 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
             .first()
             .map(|&(b, k)| model.blocks[b].decl.inputs[k].port.description.clone())
             .unwrap_or_default();
-        inputs.push((
-            Port {
-                name: i.name.clone(),
-                source: i.name.clone(),
-                ty,
-                len,
-                shape,
-                unit: i.unit.to_string(),
-                description: if description.is_empty() {
-                    format!("feeds {}", consumers.join(", "))
-                } else {
-                    description
+        let description = if description.is_empty() {
+            format!("feeds {}", consumers.join(", "))
+        } else {
+            description
+        };
+        for (field, name, ty, unit, start) in fields_of(&i.name, &i.ty, &i.unit.to_string(), &model.initial[i.slot]) {
+            let (ty, len, shape) = port_ty(&name, &ty)?;
+            inputs.push((
+                Port {
+                    description: match field {
+                        Some(_) => format!("{description}: its field {}", name.rsplit('.').next().unwrap_or("")),
+                        None => description.clone(),
+                    },
+                    name,
+                    source: i.name.clone(),
+                    ty,
+                    len,
+                    shape,
+                    unit,
+                    field,
                 },
-            },
-            model.initial[i.slot].clone(),
-        ));
+                start,
+            ));
+        }
     }
     let mut outputs = Vec::new();
-    let signal_port = |name: &str, source: &str, s: usize| -> Result<Port, Error> {
+    let signal_port = |name: &str, source: &str, s: usize| -> Result<Vec<Port>, Error> {
         let info = &model.signals[s];
-        let (ty, len, shape) = port_ty(name, &info.ty)?;
         let blk = &model.blocks[info.block];
-        Ok(Port {
-            name: name.to_string(),
-            source: source.to_string(),
-            ty,
-            len,
-            shape,
-            unit: info.unit.to_string(),
-            description: blk.decl.outputs[info.port].description.clone(),
-        })
+        let description = blk.decl.outputs[info.port].description.clone();
+        let zero = info.ty.zero();
+        fields_of(name, &info.ty, &info.unit.to_string(), &zero)
+            .into_iter()
+            .map(|(field, name, ty, unit, _)| {
+                let (ty, len, shape) = port_ty(&name, &ty)?;
+                Ok(Port {
+                    description: match field {
+                        Some(_) => format!("{description}: its field {}", name.rsplit('.').next().unwrap_or("")),
+                        None => description.clone(),
+                    },
+                    name,
+                    source: source.to_string(),
+                    ty,
+                    len,
+                    shape,
+                    unit,
+                    field,
+                })
+            })
+            .collect()
     };
     if model.outputs.is_empty() {
         let mut seen = BTreeSet::new();
@@ -405,7 +454,7 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
             for &s in &g.signals {
                 if seen.insert(s) {
                     let n = model.signals[s].name.clone();
-                    outputs.push(signal_port(&n, &n, s)?);
+                    outputs.extend(signal_port(&n, &n, s)?);
                 }
             }
         }
@@ -417,7 +466,7 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
             } else {
                 o.name.clone()
             };
-            outputs.push(signal_port(&name, &o.name, o.signal)?);
+            outputs.extend(signal_port(&name, &o.name, o.signal)?);
         }
     }
     if inputs.is_empty() && outputs.is_empty() {
