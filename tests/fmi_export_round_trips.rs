@@ -151,11 +151,27 @@ fn exported_archives_are_the_same_bytes_each_time_and_hold_what_the_part_needs()
 fn a_part_that_is_not_there_or_a_runtime_that_is_missing_is_refused_clearly() {
     let dir = common::scratch("fmi-export-bad");
     // A port of a type FMI cannot carry.
-    let o = export("models/autoland_calm.ron", Some("guidance"), "3", &dir.join("x.fmu"));
+    let o = export("models/autoland_calm.ron", Some("gcs_link"), "3", &dir.join("x.fmu"));
     assert_eq!(
         common::text(&o.stderr),
-        "error: port `reference` carries message ReferencePoint, which an exported FMU cannot carry yet (numbers, booleans, Vec3 and arrays can); leave it out of the part\n"
+        "error: port `rx` carries bytes (≤ 4096), which an exported FMU cannot carry yet (numbers, booleans, Vec3, arrays and messages of them can); leave it out of the part\n"
     );
+    // The path follower: its message input as fields, its parameter `cut` (a port's
+    // name too) after the component.
+    let g = exported(
+        "models/autoland_calm.ron",
+        Some("guidance"),
+        "3",
+        &dir.join("guidance.fmu"),
+    );
+    let info = common::text(&common::shipland(&["fmu", "info", &g.display().to_string()]).stdout);
+    for line in [
+        "input reference_valid bool [1]",
+        "output cut bool [1]",
+        "parameter guidance_cut ",
+    ] {
+        assert!(info.contains(line), "no `{line}` in\n{info}");
+    }
     let o = export("models/autoland_calm.ron", Some("uva"), "3", &dir.join("x.fmu"));
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(

@@ -506,7 +506,12 @@ pub fn export(graph: &Path, registry: &Registry, opts: &ExportOptions) -> Result
             return Err(invalid(format!("two ports are both named `{n}`")));
         }
     }
-    for p in &params {
+    for p in &mut params {
+        // A parameter named as a port (the path follower's `cut`, in and out): named
+        // after its component, `guidance.cut`.
+        if names.contains(&p.name) {
+            p.name = format!("{}.{}", part.name, p.name);
+        }
         if !names.insert(p.name.clone()) {
             return Err(invalid(format!(
                 "parameter `{}` has the name of a port; rename the port",
