@@ -9,7 +9,10 @@
 //!
 //! with m the problem's `margin`: the search keeps the nodes a little inside the
 //! limits, so that the path between nodes (checked densely by the tests) stays
-//! within them. Separately, the worst excess of v over [lo, hi] itself is kept per
+//! within them. Not the height and the airspeed of the first and the last sample:
+//! the boundary conditions fix them, so there they meet the limits themselves (an
+//! arrival 12.6 m up, 7.6 m above a 5 m floor, is inside a 3 % margin of a 295 m
+//! span, and would hold G above ε whatever the search did). Separately, the worst excess of v over [lo, hi] itself is kept per
 //! constraint, with the UAV and the time: that is what the plan reports.
 //!
 //! Samples: at each node n_z, φ, δT, V, V̇, C_L, height and climb rate; between
@@ -171,6 +174,11 @@ pub(crate) struct Limits {
     acceleration: Limit,
     lift_coefficient: Limit,
     altitude: Limit,
+    /// The altitude and airspeed limits without the margin: at the first and the last
+    /// sample, where the problem's boundary conditions fix both and no search can
+    /// move them inside a margin.
+    altitude_exact: Limit,
+    airspeed_exact: Limit,
     climb_rate: Limit,
     ground_speed: Limit,
     final_airspeed: Limit,
@@ -194,6 +202,8 @@ impl Limits {
             acceleration: t.both(-v.acceleration_max_mps2, v.acceleration_max_mps2),
             lift_coefficient: t.upper(v.cl_max, v.cl_max),
             altitude: t.both(p.altitude_floor_m, p.altitude_ceiling_m),
+            altitude_exact: Tally::new(0.0).both(p.altitude_floor_m, p.altitude_ceiling_m),
+            airspeed_exact: Tally::new(0.0).both(v.airspeed_min_mps, v.airspeed_max_mps),
             climb_rate: t.both(-v.sink_rate_max_mps, v.climb_rate_max_mps),
             ground_speed: Limit {
                 lo: f64::NEG_INFINITY,
@@ -218,12 +228,19 @@ impl Limits {
     /// Samples every constraint of one UAV's flight.
     pub fn check_uav(&self, f: &Flown, who: Who, t: &mut Tally) {
         let nodes = &f.samples;
-        for n in nodes {
+        let last = nodes.len().saturating_sub(1);
+        for (j, n) in nodes.iter().enumerate() {
             let time = n.time_s;
+            let end = j == 0 || j == last;
+            let (airspeed, altitude) = if end {
+                (&self.airspeed_exact, &self.altitude_exact)
+            } else {
+                (&self.airspeed, &self.altitude)
+            };
             t.sample(Constraint::LoadFactor, n.n_z, &self.n_z, who, time);
             t.sample(Constraint::Bank, n.phi_rad.to_degrees(), &self.bank_deg, who, time);
             t.sample(Constraint::Throttle, n.delta_t, &self.throttle, who, time);
-            t.sample(Constraint::Airspeed, n.airspeed_mps, &self.airspeed, who, time);
+            t.sample(Constraint::Airspeed, n.airspeed_mps, airspeed, who, time);
             t.sample(
                 Constraint::Acceleration,
                 n.airspeed_rate_mps2,
@@ -238,7 +255,7 @@ impl Limits {
                 who,
                 time,
             );
-            t.sample(Constraint::Altitude, n.position_m[2], &self.altitude, who, time);
+            t.sample(Constraint::Altitude, n.position_m[2], altitude, who, time);
             t.sample(Constraint::ClimbRate, n.velocity_mps[2], &self.climb_rate, who, time);
         }
         for w in nodes.windows(2) {

@@ -115,6 +115,13 @@ fn a_whole_approach_to_just_before_the_net() {
         let mut p = file.clone();
         p.solver.method = method;
         let plan = assert_holds(&p, &format!("{method:?}"));
+        // The search met its own test: the arrival, 7.6 m above the floor, inside the
+        // margin's band, does not count against it (once it did, and the search only
+        // minimised the penalty: 132.5 s). 86–88 s; the collocation's minimum of the
+        // same problem is 63.7 s (scripts/collocation).
+        assert!(plan.penalty < p.solver.epsilon, "{method:?}: G = {}", plan.penalty);
+        let t = plan.uavs[0].arrival_time_s;
+        assert!((63.0..95.0).contains(&t), "{method:?}: {t} s");
         let nodes = &plan.uavs[0].nodes;
         let last = nodes.last().unwrap();
         assert!(
