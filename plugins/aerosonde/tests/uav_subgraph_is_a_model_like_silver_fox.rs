@@ -25,11 +25,18 @@ fn model(file: &str) -> Model {
         stop: StopChoice::None,
         prefix: Some("uav".into()),
         seed: Some(3),
-        // The pitot without its bias and noise: these tests are of the airframe
-        // and the autopilot (its lag is kept).
+        // The pitot, the AHRS and the barometer (the autopilot's altitude) without their
+        // errors: these tests are of the airframe and the autopilot (the sensors'
+        // lag and rates are kept).
         sets: vec![
             "uav/pitot.bias_max_mps=0.0".into(),
             "uav/pitot.noise_sigma_mps=0.0".into(),
+            "uav/baro.bias_sigma_m=0.0".into(),
+            "uav/baro.drift_sigma_m=0.0".into(),
+            "uav/baro.noise_sigma_m=0.0".into(),
+            "uav/ahrs.roll_sigma_deg=0.0".into(),
+            "uav/ahrs.pitch_sigma_deg=0.0".into(),
+            "uav/ahrs.heading_sigma_deg=0.0".into(),
         ],
         ..LoadOptions::default()
     };
@@ -119,5 +126,5 @@ fn left_alone_the_aerosonde_subgraph_flies_its_trim_and_its_sensors_report() {
     assert!((sim.read_output(airspeed).as_f64().unwrap() - 25.0).abs() < 1e-4);
     assert_eq!(sim.read_output(gps_valid), &Value::Bool(true));
     let b = sim.read_output(baro).as_f64().unwrap();
-    assert!((b - 100.0).abs() < 5.0, "baro {b}");
+    assert!((b - p[2]).abs() < 1e-9, "baro {b} at {}", p[2]);
 }
