@@ -131,7 +131,7 @@ struct PlannerState {
 /// |---|---|---|---|
 /// | in `positionK`, `measured_atK`, `validK` | the UAV's DGPS fix, as the ground station has it | `m`, `s`, `1` | no |
 /// | in `airspeedK` | `f64` | `m/s` | no |
-/// | in `segmentK` (optional, 0) | `i64` | `1` | no (its path follower's segment: the arrival is reported against the slot) |
+/// | in `segmentK` (optional, 0) | `i64` | `1` | no (its path follower's segment: the arrival is reported against the slot; 3 → 1, a new approach after a wave-off, starts a re-plan) |
 /// | in `p0`, `p_t`, `tangent`, `net_velocity`, `glideslope_valid`, `v_c` | the glideslope estimate | | no |
 /// | out `referenceK` | message `ReferencePoint` | `1` | from the state |
 /// | out `plan_valid` | `bool` | `1` | from the state |
