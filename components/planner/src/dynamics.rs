@@ -117,6 +117,9 @@ pub(crate) struct Model {
     pub law: Law,
     pub nodes: usize,
     pub free: usize,
+    /// Search parameters of the speed: V(τ)'s free coefficients (polynomial law), or
+    /// τT* (throttle law): 1.
+    pub speed_params: usize,
     atmosphere: Atmosphere,
     path_basis: ReferenceBasis,
     speed_basis: ReferenceBasis,
@@ -204,9 +207,13 @@ impl Model {
             law,
             nodes: p.nodes,
             free: p.free_coefficients,
+            speed_params: match law {
+                Law::Polynomial => p.speed_free_coefficients,
+                Law::Throttle { .. } => 1,
+            },
             atmosphere: Atmosphere::new(0.5 * (p.altitude_floor_m + p.altitude_ceiling_m)),
             path_basis: ReferenceBasis::new(2, 2, p.free_coefficients)?,
-            speed_basis: ReferenceBasis::new(1, 1, 1)?,
+            speed_basis: ReferenceBasis::new(1, 1, p.speed_free_coefficients)?,
         })
     }
 
@@ -221,7 +228,7 @@ impl Model {
             .map(|(k, &v)| match k {
                 0 => v.clamp(TAU_F_RANGE.0, TAU_F_RANGE.1),
                 1 => v.clamp(-KAPPA_RANGE, KAPPA_RANGE),
-                2 => v.clamp(third.0, third.1),
+                k if k < 2 + self.speed_params => v.clamp(third.0, third.1),
                 _ => v.clamp(-PATH_FREE_RANGE, PATH_FREE_RANGE),
             })
             .collect()
@@ -229,7 +236,7 @@ impl Model {
 
     /// Search parameters per UAV.
     pub fn parameters_per_uav(&self) -> usize {
-        3 + 3 * self.free
+        2 + self.speed_params + 3 * self.free
     }
 
     /// The level-flight drag at airspeed `v`, height `z`.
@@ -382,15 +389,20 @@ impl Model {
         };
         let tau_f = leg.distance * clamp(x[0], TAU_F_RANGE.0, TAU_F_RANGE.1);
         let kappa0 = leg.kappa_ref * clamp(x[1], -KAPPA_RANGE, KAPPA_RANGE);
-        let third = match self.law {
-            Law::Throttle { .. } => clamp(x[2], 0.0, 1.0) * tau_f,
-            Law::Polynomial => SPEED_FREE_SCALE_MPS * clamp(x[2], -SPEED_FREE_RANGE, SPEED_FREE_RANGE),
-        };
-        let free: Vec<f64> = x[3..]
+        let speed: Vec<f64> = x[2..2 + self.speed_params]
+            .iter()
+            .map(|&v| match self.law {
+                Law::Throttle { .. } => clamp(v, 0.0, 1.0) * tau_f,
+                Law::Polynomial => SPEED_FREE_SCALE_MPS * clamp(v, -SPEED_FREE_RANGE, SPEED_FREE_RANGE),
+            })
+            .collect();
+        let third = speed[0];
+        let free: Vec<f64> = x[2 + self.speed_params..]
             .iter()
             .map(|&v| leg.distance * clamp(v, -PATH_FREE_RANGE, PATH_FREE_RANGE))
             .collect();
-        let mut parameters = vec![tau_f, kappa0, third];
+        let mut parameters = vec![tau_f, kappa0];
+        parameters.extend_from_slice(&speed);
         parameters.extend_from_slice(&free);
         let path: [ReferenceFunction; 3] = std::array::from_fn(|i| {
             let start = [leg.start[i], leg.tangent0[i], kappa0 * leg.left0[i]];
@@ -402,7 +414,7 @@ impl Model {
                 .expect("path basis matches its conditions")
         });
         let mut flown = match self.law {
-            Law::Polynomial => self.fly_polynomial(leg, path, tau_f, third, angles),
+            Law::Polynomial => self.fly_polynomial(leg, path, tau_f, &speed, angles),
             Law::Throttle { on, off } => self.fly_throttle(leg, path, tau_f, third, (on, off), angles),
         };
         flown.domain_excess = excess;
@@ -439,15 +451,10 @@ impl Model {
         }
     }
 
-    fn fly_polynomial(&self, leg: &Leg, path: [ReferenceFunction; 3], tau_f: f64, b4: f64, angles: bool) -> Flown {
+    fn fly_polynomial(&self, leg: &Leg, path: [ReferenceFunction; 3], tau_f: f64, b: &[f64], angles: bool) -> Flown {
         let speed = self
             .speed_basis
-            .fit(
-                &[leg.airspeed0, 0.0],
-                &[leg.airspeed_f, leg.airspeed_rate_f],
-                tau_f,
-                &[b4],
-            )
+            .fit(&[leg.airspeed0, 0.0], &[leg.airspeed_f, leg.airspeed_rate_f], tau_f, b)
             .expect("speed basis matches its conditions");
         // Samples: the nodes and the midpoints between them.
         let n = 2 * self.nodes - 1;

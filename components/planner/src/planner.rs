@@ -3,9 +3,10 @@
 //! **Parameters** of each UAV, scaled to be of order one for the search:
 //! τf = L · ξ1 (L the straight-line distance), κ0 = κ_ref · ξ2 (κ_ref =
 //! g tan φmax / V0², the tightest turn at the start), and ξ3: τT* = τf · ξ3 (throttle
-//! law) or the speed polynomial's free coefficient, 160 m/s · ξ3 (one unit moves
-//! the mid-path airspeed by 10 m/s); then 3 × `free_coefficients` path
-//! coefficients ℵ, L · ξ. Each is clamped to a box, the excess penalised.
+//! law) or the speed polynomial's free coefficients (`speed_free_coefficients` of
+//! them, 1 by default), 160 m/s · ξ each (one unit of the first moves the mid-path
+//! airspeed by 10 m/s); then 3 × `free_coefficients` path coefficients ℵ, L · ξ.
+//! Each is clamped to a box, the excess penalised.
 //!
 //! **Order of the search** (deterministic):
 //! 1. The landing order (given, or by the estimated time to go, see

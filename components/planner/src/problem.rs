@@ -303,6 +303,11 @@ pub struct Problem {
     /// one more search parameter per coordinate and UAV.
     #[serde(default)]
     pub free_coefficients: usize,
+    /// Free coefficients of the speed polynomial V(τ) beyond its cubic (degree 3 +
+    /// this; the polynomial law only), each one search parameter per UAV. The
+    /// default 1 is the paper's quartic.
+    #[serde(default = "default_speed_free_coefficients")]
+    pub speed_free_coefficients: usize,
     /// The search keeps this fraction of each limit's span inside the limit at the
     /// nodes (the limits themselves are what the plan reports against), so that the
     /// path between nodes stays within them.
@@ -314,6 +319,10 @@ pub struct Problem {
     /// Largest |V(τf) − arrival airspeed| not penalised (throttle law), m/s.
     #[serde(default = "default_final_airspeed_tolerance_mps")]
     pub final_airspeed_tolerance_mps: f64,
+}
+
+fn default_speed_free_coefficients() -> usize {
+    1
 }
 
 fn default_nodes() -> usize {
@@ -553,6 +562,17 @@ impl Problem {
         }
         if !(5..=2_000).contains(&self.nodes) {
             return bad("nodes", format!("{} must be within [5, 2000]", self.nodes));
+        }
+        if !(1..=crate::polynomial::MAX_DEGREE - 3).contains(&self.speed_free_coefficients) {
+            return bad(
+                "speed_free_coefficients",
+                format!(
+                    "{} must be within [1, {}] (the speed polynomial's degree is 3 + this, at most {})",
+                    self.speed_free_coefficients,
+                    crate::polynomial::MAX_DEGREE - 3,
+                    crate::polynomial::MAX_DEGREE
+                ),
+            );
         }
         if self.free_coefficients > crate::polynomial::MAX_DEGREE - 5 {
             return bad(

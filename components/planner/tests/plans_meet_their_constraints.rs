@@ -33,6 +33,38 @@ fn one_uav_from_behind() {
     }
 }
 
+/// More freedom for the speed: V(τ) of degree 3 + `speed_free_coefficients`, each
+/// coefficient one more search parameter. Feasible and dense-checked; in this
+/// problem it buys little (146.2 s with the quartic, 145.9 s with 3 free
+/// coefficients at N = 60, Nelder–Mead): the searches do not find the plateau at the
+/// speed limit that the minimum-time trajectory flies (scripts/collocation: 122.7 s).
+#[test]
+fn one_uav_with_more_free_coefficients_in_its_speed() {
+    let mut p = common::formation();
+    p.uavs.truncate(1);
+    let quartic = assert_holds(&p, "quartic");
+    // A wigglier V(τ) needs the limits checked more densely: with N = 30 nodes the
+    // dense check finds the throttle 0.06 below idle between two of them.
+    p.speed_free_coefficients = 3;
+    p.nodes = 60;
+    for method in [Method::NelderMead, Method::HookeJeeves] {
+        p.solver.method = method;
+        let plan = assert_holds(&p, &format!("{method:?}, 3 speed coefficients"));
+        let u = &plan.uavs[0];
+        assert_eq!(u.parameters.len(), 5, "τf, κ0 and three speed coefficients");
+        let shipland_planner::plan::SpeedProfile::Polynomial { coefficients } = &u.speed else {
+            panic!("polynomial profile expected")
+        };
+        assert_eq!(coefficients.len(), 7, "degree 6");
+        assert!(
+            u.arrival_time_s <= quartic.uavs[0].arrival_time_s + 0.5,
+            "{method:?}: {} s against the quartic's {} s",
+            u.arrival_time_s,
+            quartic.uavs[0].arrival_time_s
+        );
+    }
+}
+
 /// The speed from the throttle history (full, then idle at τT*: the paper's
 /// on/off law), calm air, a still target: 500 m behind the glideslope top at its
 /// height, slow (18 m/s, as after a wave-off). Full throttle adds 3 m/s² and idle

@@ -81,6 +81,10 @@ fn bad_input_is_refused_naming_the_parameter() {
         "problem: vehicle.mass_kg: -1 must be positive"
     );
     assert_eq!(
+        refused(&sample_text().replace("    nodes: 30,", "    nodes: 30,\n    speed_free_coefficients: 0,")),
+        "problem: speed_free_coefficients: 0 must be within [1, 8] (the speed polynomial's degree is 3 + this, at most 11)"
+    );
+    assert_eq!(
         refused(&sample_text().replace("name: \"uav3\"", "name: \"uav2\"")),
         "problem: uavs[2].name: \"uav2\" is used twice; names must be unique"
     );
