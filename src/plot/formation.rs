@@ -67,7 +67,6 @@ pub fn figures(record: &Record, run_dir: Option<&Path>) -> Vec<Figure> {
     let Some((planner, uavs)) = formation(record) else {
         return Vec::new();
     };
-    let views = super::VIEWS;
     // Per UAV: K, its planned points, its flown path.
     type Track = (usize, Vec<[f64; 3]>, Vec<[f64; 3]>);
     let tracks: Vec<Track> = uavs
@@ -94,31 +93,25 @@ pub fn figures(record: &Record, run_dir: Option<&Path>) -> Vec<Figure> {
             (*k, plan, flown)
         })
         .collect();
-    let panels = views
-        .iter()
-        .map(|(title, a, b, xl, yl)| Panel {
-            title: title.to_string(),
-            x_label: xl.to_string(),
-            y_label: yl.to_string(),
-            series: tracks
-                .iter()
-                .flat_map(|(k, plan, flown)| {
-                    [
-                        Series {
-                            name: format!("uav{k} planned (every {EVERY_S} s)"),
-                            points: plan.iter().map(|p| (p[*a], p[*b])).collect(),
-                            style: Style::Points,
-                        },
-                        Series {
-                            name: format!("uav{k} flown"),
-                            points: flown.iter().map(|p| (p[*a], p[*b])).collect(),
-                            style: Style::Line,
-                        },
-                    ]
-                })
-                .collect(),
-        })
-        .collect();
+    let panels = super::projections(|a, b| {
+        tracks
+            .iter()
+            .flat_map(|(k, plan, flown)| {
+                [
+                    Series {
+                        name: format!("uav{k} planned (every {EVERY_S} s)"),
+                        points: plan.iter().map(|p| (p[a], p[b])).collect(),
+                        style: Style::Points,
+                    },
+                    Series {
+                        name: format!("uav{k} flown"),
+                        points: flown.iter().map(|p| (p[a], p[b])).collect(),
+                        style: Style::Line,
+                    },
+                ]
+            })
+            .collect()
+    });
     let mut figs = vec![Figure {
         name: "plan_vs_flown".into(),
         title: "Planned and flown trajectories".into(),

@@ -38,6 +38,20 @@ pub const VIEWS: [(&str, usize, usize, &str, &str); 3] = [
     ("front view", 1, 2, "North y [m]", "Up z [m]"),
 ];
 
+/// One panel per projection of [`VIEWS`], its series made by `series(a, b)` from
+/// the two axes it shows.
+pub fn projections(mut series: impl FnMut(usize, usize) -> Vec<Series>) -> Vec<Panel> {
+    VIEWS
+        .iter()
+        .map(|&(title, a, b, xl, yl)| Panel {
+            title: title.to_string(),
+            x_label: xl.to_string(),
+            y_label: yl.to_string(),
+            series: series(a, b),
+        })
+        .collect()
+}
+
 /// The figures drawn from one record, before rendering.
 pub fn figures_of(record: &Record) -> Vec<Figure> {
     let signals: Vec<&SignalInfo> = record.signals().map(|(_, s)| s).collect();
@@ -55,26 +69,20 @@ pub fn figures_of(record: &Record) -> Vec<Figure> {
     positions.extend(named(".net_center", &ValueType::Vec3));
     if !positions.is_empty() {
         let views = VIEWS;
-        let panels = views
-            .iter()
-            .map(|(title, a, b, xl, yl)| Panel {
-                title: title.to_string(),
-                x_label: xl.to_string(),
-                y_label: yl.to_string(),
-                series: positions
-                    .iter()
-                    .map(|s| Series {
-                        name: if s.name.ends_with(".position") {
-                            owner(&s.name)
-                        } else {
-                            s.name.clone()
-                        },
-                        points: vec3_pairs(record, &s.name, *a, *b),
-                        style: Style::Line,
-                    })
-                    .collect(),
-            })
-            .collect();
+        let panels = projections(|a, b| {
+            positions
+                .iter()
+                .map(|s| Series {
+                    name: if s.name.ends_with(".position") {
+                        owner(&s.name)
+                    } else {
+                        s.name.clone()
+                    },
+                    points: vec3_pairs(record, &s.name, a, b),
+                    style: Style::Line,
+                })
+                .collect()
+        });
         let mut panels: Vec<Panel> = panels;
         if let Some((t, p1, p2)) = net_at_impact(record) {
             for (panel, (_, a, b, _, _)) in panels.iter_mut().zip(views.iter()) {

@@ -29,43 +29,34 @@ pub fn figures_of_plan(plan: &Plan, stem: &str) -> Vec<Figure> {
 
     // Where the paths end, and the straight follow-on down the glideslope after it.
     let end = plan.uavs.iter().find_map(|u| u.nodes.last().map(|n| (u, n.position_m)));
-    let views = super::VIEWS;
-    let panels = views
-        .iter()
-        .map(|(title, a, b, xl, yl)| {
-            let mut series: Vec<Series> = plan
-                .uavs
-                .iter()
-                .map(|u| Series {
-                    name: u.name.clone(),
-                    points: u.nodes.iter().map(|n| (n.position_m[*a], n.position_m[*b])).collect(),
-                    style: Style::Line,
-                })
-                .collect();
-            if let Some((u, top)) = end {
-                let glideslope = u.follow_on_m > 0.0;
-                if glideslope {
-                    let bottom: [f64; 3] = std::array::from_fn(|i| top[i] + u.follow_on_direction[i] * u.follow_on_m);
-                    series.push(Series {
-                        name: "glideslope".into(),
-                        points: vec![(top[*a], top[*b]), (bottom[*a], bottom[*b])],
-                        style: Style::Line,
-                    });
-                }
+    let panels = super::projections(|a, b| {
+        let mut series: Vec<Series> = plan
+            .uavs
+            .iter()
+            .map(|u| Series {
+                name: u.name.clone(),
+                points: u.nodes.iter().map(|n| (n.position_m[a], n.position_m[b])).collect(),
+                style: Style::Line,
+            })
+            .collect();
+        if let Some((u, top)) = end {
+            let glideslope = u.follow_on_m > 0.0;
+            if glideslope {
+                let bottom: [f64; 3] = std::array::from_fn(|i| top[i] + u.follow_on_direction[i] * u.follow_on_m);
                 series.push(Series {
-                    name: if glideslope { "glideslope top" } else { "arrival point" }.into(),
-                    points: vec![(top[*a], top[*b])],
-                    style: Style::Mark,
+                    name: "glideslope".into(),
+                    points: vec![(top[a], top[b]), (bottom[a], bottom[b])],
+                    style: Style::Line,
                 });
             }
-            Panel {
-                title: title.to_string(),
-                x_label: xl.to_string(),
-                y_label: yl.to_string(),
-                series,
-            }
-        })
-        .collect();
+            series.push(Series {
+                name: if glideslope { "glideslope top" } else { "arrival point" }.into(),
+                points: vec![(top[a], top[b])],
+                style: Style::Mark,
+            });
+        }
+        series
+    });
     figs.push(Figure {
         name: format!("{stem}_trajectory"),
         title: format!("Planned trajectories, ship's frame{tag}"),

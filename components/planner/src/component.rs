@@ -556,16 +556,17 @@ impl Component for FormationPlanner {
         ctx.report("penalty", plan.penalty);
         ctx.report("evaluations", plan.solver.evaluations as u64);
         ctx.report("landing_order", plan.landing_order.join(", "));
-        for u in &plan.uavs {
-            ctx.report(&format!("{}.slot_time_s", u.name), t_pub + u.slot_time_s);
-            ctx.report(&format!("{}.planned_arrival_s", u.name), t_pub + u.arrival_time_s);
-        }
         if let Some(l) = &plan.least_separation {
             ctx.report("planned_least_separation_m", l.distance_m);
         }
         if plan.feasible {
             self.adopt(ctx, "plan", plan, (t_pub, v_net, interval));
         } else {
+            // The slots it could not meet (`adopt` reports a feasible plan's).
+            for u in &plan.uavs {
+                ctx.report(&format!("{}.slot_time_s", u.name), t_pub + u.slot_time_s);
+                ctx.report(&format!("{}.planned_arrival_s", u.name), t_pub + u.arrival_time_s);
+            }
             let why = describe(&plan);
             ctx.report("violations", why.clone());
             ctx.log(
