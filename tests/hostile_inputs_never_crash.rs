@@ -207,7 +207,7 @@ fn special_values_in_a_parameter_file_never_crash_a_run() {
                 (name: "autopilot", kind: "autopilot"),
             ], connections: [
                 "autopilot.phi -> air.phi", "autopilot.n_z -> air.n_z", "autopilot.delta_t -> engine.delta_t",
-                "engine.thrust -> air.thrust", "engine.fuel_flow -> air.fuel_flow",
+                "air.trim_thrust -> engine.trim_thrust", "engine.thrust -> air.thrust", "engine.fuel_flow -> air.fuel_flow",
                 "air.airspeed -> autopilot.airspeed", "air.gamma -> autopilot.gamma", "air.position -> autopilot.position",
             ], record: [(signals: ["*"])])"#,
         )

@@ -76,6 +76,7 @@ fn engine(c: &mut Criterion) {
     let r = shipland_aircraft::registry();
     let mut h = Harness::new(&r, "engine", "()", 100.0).unwrap();
     h.set_input("delta_t", Value::F64(0.6)).unwrap();
+    h.set_input("trim_thrust", Value::F64(14.4)).unwrap();
     c.bench_function("engine: Harness::step", |b| b.iter(|| h.step().unwrap()));
     let decay = math::exp(-0.01 / 0.3);
     let n_max = 116.67;

@@ -353,7 +353,8 @@ impl Kind for Autopilot {
     const DEFAULT_RATE_HZ: Option<f64> = Some(50.0);
     type Params = AutopilotParams;
     fn defaults() -> String {
-        include_str!("../../../models/vehicles/piccolo_autopilot.ron").to_string()
+        crate::vehicle::autopilot_text(crate::vehicle::SILVER_FOX)
+            .unwrap_or_else(|e| unreachable!("the shipped vehicle file: {e}"))
     }
 
     fn build(p: AutopilotParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {

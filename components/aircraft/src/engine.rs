@@ -35,11 +35,21 @@ pub struct EngineParams {
     /// Up to 1 kg/s, ten times what a small turbojet for a 1 t aircraft burns.
     #[schemars(extend("unit" = "kg/s", "range" = "[0, 1]"))]
     pub fuel_flow_max_kg_s: f64,
-    /// Throttle the engine has been running at before t = 0.
+    /// How the engine runs before t = 0: `Trim`, at the throttle that gives the
+    /// thrust its `trim_thrust` input asks at the first step (the airframe's
+    /// `trim_thrust`: the thrust that holds its initial flight), or `Given(δT)`.
     ///
     /// It starts in steady state at that throttle.
-    #[schemars(extend("range" = "[0, 1]"))]
-    pub initial_delta_t: f64,
+    pub initial_delta_t: InitialThrottle,
+}
+
+/// The throttle the engine has been running at before t = 0.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, schemars::JsonSchema)]
+pub enum InitialThrottle {
+    /// The steady throttle of the thrust `trim_thrust` gives at the first step.
+    Trim,
+    /// This throttle, in [0, 1].
+    Given(f64),
 }
 
 /// What the engine remembers between steps.
@@ -49,6 +59,8 @@ struct EngineState {
     n: f64,
     /// Whether the engine has been cut (it does not restart).
     stopped: bool,
+    /// Whether `n` holds a shaft speed yet (`Trim` sets it at the first output).
+    started: bool,
 }
 
 /// Kind `engine`: shaft speed with a first-order lag, thrust and fuel flow from it.
@@ -79,15 +91,22 @@ struct EngineState {
 /// speed, with it the thrust, runs down with the engine lag t_δ (the propeller
 /// spins down; its windmilling drag is not modelled).
 ///
-/// The engine starts at the steady state of `initial_delta_t`, so a scenario that
-/// starts in trimmed flight sets it to the trim throttle
-/// ([`crate::trim::throttle_for`]).
+/// **Start.** The engine starts in steady state. With `initial_delta_t: Trim` (the
+/// shipped default) its throttle is the one whose steady thrust is what the input
+/// `trim_thrust` asks at the first step, `δT = √(T_trim / T_max)`
+/// ([`crate::trim::throttle_for`]): wired from the airframe's `trim_thrust` (the
+/// thrust that holds its initial flight), the aircraft starts trimmed at whatever
+/// initial conditions the scenario gives, and an airframe whose initial flight
+/// needs more than full thrust is refused at t = 0 with the two figures. That
+/// input is direct feedthrough in this mode only (the airframe's output is its
+/// state: no loop). `Given(δT)` starts at throttle δT and reads no input.
 ///
 /// # Ports
 /// | port | type | unit | rate | feedthrough |
 /// |---|---|---|---|---|
 /// | in `delta_t` | `f64` | `1` | the block's | no (read in update; clamped to [0, 1]) |
 /// | in `cut` (optional, default false) | `bool` | `1` | the block's | no |
+/// | in `trim_thrust` (optional) | `f64` | `N` | the block's | yes with `Trim` (read at the first output only) |
 /// | out `thrust` | `f64` | `N` | the block's | no (from the state n) |
 /// | out `n` | `f64` | `rev/s` | the block's | no (the state) |
 /// | out `fuel_flow` | `f64` | `kg/s` | the block's | no |
@@ -96,7 +115,7 @@ struct EngineState {
 /// ```
 /// # use shipland_framework::{harness::Harness, value::Value};
 /// # let registry = shipland_aircraft::registry();
-/// let mut h = Harness::new(&registry, "engine", "(initial_delta_t: 0.0)", 100.0)?;
+/// let mut h = Harness::new(&registry, "engine", "(initial_delta_t: Given(0.0))", 100.0)?;
 /// h.set_input("delta_t", Value::F64(1.0))?;
 /// for _ in 0..30 {
 ///     h.step()?;
@@ -115,6 +134,8 @@ pub struct Engine {
     state: EngineState,
     delta_t: InputPort<f64>,
     cut: InputPort<bool>,
+    /// `Some` in `Trim` mode.
+    trim_thrust: Option<InputPort<f64>>,
     thrust: OutputPort<f64>,
     n: OutputPort<f64>,
     fuel_flow: OutputPort<f64>,
@@ -126,7 +147,9 @@ impl Kind for Engine {
     const DEFAULT_RATE_HZ: Option<f64> = Some(100.0);
     type Params = EngineParams;
     fn defaults() -> String {
-        include_str!("../../../models/vehicles/silver_fox_engine.ron").to_string()
+        crate::vehicle::section(crate::vehicle::SILVER_FOX, "engine")
+            .unwrap_or_else(|e| unreachable!("the shipped vehicle file: {e}"))
+            .to_string()
     }
 
     fn build(p: EngineParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
@@ -136,17 +159,39 @@ impl Kind for Engine {
         let thrust = b.output::<f64>("thrust", "N", "propeller thrust");
         let n = b.output::<f64>("n", "rev/s", "shaft speed");
         let fuel_flow = b.output::<f64>("fuel_flow", "kg/s", "fuel burnt per second");
+        let trim = b.optional_input::<f64>(
+            "trim_thrust",
+            "N",
+            "the thrust to start at in steady state (initial_delta_t: Trim): the airframe's trim_thrust",
+            Value::F64(f64::NAN),
+        );
+        let (n0, trim_thrust) = match p.initial_delta_t {
+            InitialThrottle::Given(d) if (0.0..=1.0).contains(&d) => (p.k_delta_rev_s * d, None),
+            InitialThrottle::Given(d) => {
+                return Err(format!(
+                    "initial_delta_t: Given({d}) must be a throttle within [0, 1]"
+                ));
+            }
+            InitialThrottle::Trim => {
+                for o in [thrust, n, fuel_flow] {
+                    b.feedthrough(trim, o);
+                }
+                (f64::NAN, Some(trim))
+            }
+        };
         Ok(Box::new(Engine {
             thrust_max_n: p.thrust_max_n,
             n_max: p.k_delta_rev_s,
             fuel_flow_max: p.fuel_flow_max_kg_s,
             decay: math::exp(-b.dt_s() / p.t_delta_s),
             state: EngineState {
-                n: p.k_delta_rev_s * p.initial_delta_t,
+                n: n0,
                 stopped: false,
+                started: trim_thrust.is_none(),
             },
             delta_t,
             cut,
+            trim_thrust,
             thrust,
             n,
             fuel_flow,
@@ -156,6 +201,28 @@ impl Kind for Engine {
 
 impl Component for Engine {
     fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        if !self.state.started
+            && let Some(port) = self.trim_thrust
+        {
+            let t = ctx.input(port);
+            if t.is_nan() {
+                return Err(StepError(
+                    "trim_thrust is not connected (or NaN) and initial_delta_t is Trim: wire the airframe's \
+                     trim_thrust to it, or give initial_delta_t: Given(x)"
+                        .into(),
+                ));
+            }
+            if !(0.0..=self.thrust_max_n).contains(&t) {
+                return Err(StepError(format!(
+                    "the initial flight needs {t:.2} N of thrust (trim_thrust), outside the engine's [0, {}] N at \
+                     full throttle: the aircraft cannot hold its initial airspeed and flight-path angle; start it \
+                     slower, level, or with a stronger engine (thrust_max_n)",
+                    self.thrust_max_n
+                )));
+            }
+            self.state.n = self.n_max * math::sqrt(t / self.thrust_max_n);
+            self.state.started = true;
+        }
         let r = self.state.n / self.n_max;
         ctx.set(self.thrust, self.thrust_max_n * r * r);
         ctx.set(self.n, self.state.n);
@@ -215,7 +282,7 @@ mod tests {
         // The exact discretisation makes n(t_δ) = n_ss (1 − e⁻¹) at any rate that
         // fits t_δ = 0.3 s in whole steps; only rounding remains (n steps of a few ulp).
         for (rate_hz, steps) in [(100.0, 30), (10.0, 3), (1000.0, 300)] {
-            let mut h = bench("(initial_delta_t: 0.2)", rate_hz);
+            let mut h = bench("(initial_delta_t: Given(0.2))", rate_hz);
             h.set_input("delta_t", Value::F64(0.9)).unwrap();
             run(&mut h, steps);
             let n = h.f64("n").unwrap();
@@ -230,9 +297,47 @@ mod tests {
     }
 
     #[test]
+    fn trim_starts_at_the_throttle_of_the_thrust_asked_and_refuses_what_it_cannot_give() {
+        // The shipped default: Trim, its trim_thrust feedthrough (read at the first
+        // output, before any update).
+        let mut h = bench("()", 100.0);
+        assert_eq!(h.declaration().feedthrough.len(), 3);
+        h.set_input("trim_thrust", Value::F64(9.446)).unwrap();
+        h.set_input("delta_t", Value::F64(math::sqrt(9.446 / 40.0))).unwrap();
+        h.output_only().unwrap();
+        assert!((h.f64("thrust").unwrap() - 9.446).abs() < 1e-12);
+        // Steady: the throttle that gives it holds it.
+        run(&mut h, 100);
+        assert!((h.f64("thrust").unwrap() - 9.446).abs() < 1e-12);
+        // Later values of trim_thrust change nothing.
+        h.set_input("trim_thrust", Value::F64(30.0)).unwrap();
+        run(&mut h, 1);
+        assert!((h.f64("thrust").unwrap() - 9.446).abs() < 1e-12);
+
+        let mut h = bench("()", 100.0);
+        h.set_input("delta_t", Value::F64(0.5)).unwrap();
+        h.set_input("trim_thrust", Value::F64(52.5)).unwrap();
+        let e = h.output_only().unwrap_err();
+        assert!(
+            e.contains(
+                "the initial flight needs 52.50 N of thrust (trim_thrust), outside the engine's [0, 40] N at full \
+                 throttle: the aircraft cannot hold its initial airspeed and flight-path angle"
+            ),
+            "{e}"
+        );
+        let mut h = bench("()", 100.0);
+        h.set_input("delta_t", Value::F64(0.5)).unwrap();
+        let e = h.output_only().unwrap_err();
+        assert!(
+            e.contains("trim_thrust is not connected (or NaN) and initial_delta_t is Trim: wire the airframe's trim_thrust"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn full_throttle_gives_the_rated_thrust_and_fuel_flow() {
         // 10 s = 33 t_δ: e^(−33) = 5e-15 of the step is left.
-        let mut h = bench("(initial_delta_t: 0.0)", 100.0);
+        let mut h = bench("(initial_delta_t: Given(0.0))", 100.0);
         assert_eq!(h.declaration().feedthrough, vec![]);
         h.set_input("delta_t", Value::F64(1.0)).unwrap();
         run(&mut h, 1000);
@@ -251,7 +356,7 @@ mod tests {
 
     #[test]
     fn a_cut_stops_the_fuel_at_once_and_the_thrust_with_the_lag_for_good() {
-        let mut h = bench("(initial_delta_t: 1.0)", 100.0);
+        let mut h = bench("(initial_delta_t: Given(1.0))", 100.0);
         h.set_input("delta_t", Value::F64(1.0)).unwrap();
         h.set_input("cut", Value::Bool(true)).unwrap();
         run(&mut h, 1);
@@ -277,8 +382,8 @@ mod tests {
                 "t_delta_s must be within (0, 10] s (got 0); engine lag t_δ",
             ),
             (
-                "(initial_delta_t: 1.5)",
-                "initial_delta_t must be within [0, 1] (got 1.5); throttle the engine has been running at before t = 0",
+                "(initial_delta_t: Given(1.5))",
+                "initial_delta_t: Given(1.5) must be a throttle within [0, 1]",
             ),
             (
                 "(fuel_flow_max_kg_s: -0.1)",
@@ -293,6 +398,7 @@ mod tests {
     #[test]
     fn a_restored_state_resumes_bit_for_bit() {
         let mut a = bench("()", 100.0);
+        a.set_input("trim_thrust", Value::F64(12.0)).unwrap();
         a.set_input("delta_t", Value::F64(0.8)).unwrap();
         run(&mut a, 13);
         a.set_input("cut", Value::Bool(true)).unwrap();

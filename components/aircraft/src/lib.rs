@@ -25,6 +25,7 @@ pub mod autopilot;
 pub mod engine;
 pub mod point_mass;
 pub mod trim;
+pub mod vehicle;
 
 use shipland_framework::registry::Registry;
 

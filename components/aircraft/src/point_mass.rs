@@ -184,6 +184,7 @@ struct PointMassState {
 /// | out `euler` | `Vec3` | `rad` | the block's | no (roll φ, pitch θ, yaw μ) |
 /// | out `approach_airspeed` | `f64` | `m/s` | the block's | no (`approach_airspeed_mps`, constant) |
 /// | out `wing_span` | `f64` | `m` | the block's | no (`span_m`, constant) |
+/// | out `trim_thrust` | `f64` | `N` | the block's | no (constant: the thrust that holds the initial flight, D + m g sin γ at n_z = cos γ; wired to the engine, which starts there) |
 ///
 /// # Example
 /// Trimmed level flight: thrust equal to the drag, n_z = 1, wings level.
@@ -205,6 +206,8 @@ pub struct PointMassAircraft {
     aero: Aero,
     approach_airspeed_mps: f64,
     span_m: f64,
+    /// The thrust that holds the initial flight (published as `trim_thrust`).
+    trim_thrust_n: f64,
     dt: f64,
     state: PointMassState,
     n_z: InputPort<f64>,
@@ -228,6 +231,7 @@ struct Outputs {
     euler: OutputPort<Vec3>,
     approach_airspeed: OutputPort<f64>,
     wing_span: OutputPort<f64>,
+    trim_thrust: OutputPort<f64>,
 }
 
 /// The inputs held over one step.
@@ -267,7 +271,9 @@ impl Kind for PointMassAircraft {
     const DEFAULT_RATE_HZ: Option<f64> = Some(100.0);
     type Params = PointMassParams;
     fn defaults() -> String {
-        include_str!("../../../models/vehicles/silver_fox.ron").to_string()
+        crate::vehicle::section(crate::vehicle::SILVER_FOX, "airframe")
+            .unwrap_or_else(|e| unreachable!("the shipped vehicle file: {e}"))
+            .to_string()
     }
 
     fn build(p: PointMassParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {
@@ -308,11 +314,19 @@ impl Kind for PointMassAircraft {
                 "the vehicle's approach airspeed (approach_airspeed_mps)",
             ),
             wing_span: b.output::<f64>("wing_span", "m", "the vehicle's wing span (span_m)"),
+            trim_thrust: b.output::<f64>(
+                "trim_thrust",
+                "N",
+                "the thrust that holds the initial flight (drag + m g sin γ at n_z = cos γ): the engine's start",
+            ),
         };
+        let (sg, cg) = math::sin_cos(xi[GAMMA]);
+        let trim_thrust_n = aero.forces(cg, xi[M], aero::isa_density(xi[Z]), xi[V]).drag_n + xi[M] * G * sg;
         Ok(Box::new(PointMassAircraft {
             aero,
             approach_airspeed_mps: p.approach_airspeed_mps,
             span_m: p.span_m,
+            trim_thrust_n,
             dt: b.dt_s(),
             state: PointMassState {
                 xi,
@@ -438,6 +452,7 @@ impl Component for PointMassAircraft {
         ctx.set(o.euler, [s.phi, xi[GAMMA] + f.alpha_rad, xi[MU]]);
         ctx.set(o.approach_airspeed, self.approach_airspeed_mps);
         ctx.set(o.wing_span, self.span_m);
+        ctx.set(o.trim_thrust, self.trim_thrust_n);
         Ok(())
     }
 

@@ -9,8 +9,8 @@
 //! - [`glide`]: the steady straight glide with the engine off at a lift coefficient
 //!   C_L: tan γ = −D / L = −C_D / C_L, L = m g cos γ.
 //!
-//! [`silver_fox`], [`silver_fox_engine`] and [`piccolo_autopilot`] parse the shipped
-//! parameter files (the kinds' defaults).
+//! [`silver_fox`], [`silver_fox_engine`] and [`piccolo_autopilot`] parse the sections
+//! of the shipped vehicle file (the kinds' defaults; [`crate::vehicle`]).
 
 use crate::aero::{G, isa_density};
 use crate::autopilot::AutopilotParams;
@@ -39,34 +39,20 @@ pub struct GlideTrim {
     pub n_z: f64,
 }
 
-fn parse<T: serde::de::DeserializeOwned>(name: &str, text: &str) -> Result<T, String> {
-    shipland_framework::graph::file::ron_options()
-        .from_str(text)
-        .map_err(|e| format!("{name}: {e}"))
-}
-
-/// The shipped airframe (`models/vehicles/silver_fox.ron`).
+/// The shipped airframe (section `airframe` of `models/vehicles/silver_fox.ron`).
 pub fn silver_fox() -> Result<PointMassParams, String> {
-    parse(
-        "silver_fox.ron",
-        include_str!("../../../models/vehicles/silver_fox.ron"),
-    )
+    Ok(crate::vehicle::Vehicle::silver_fox()?.airframe)
 }
 
-/// The shipped engine (`models/vehicles/silver_fox_engine.ron`).
+/// The shipped engine (section `engine` of `models/vehicles/silver_fox.ron`).
 pub fn silver_fox_engine() -> Result<EngineParams, String> {
-    parse(
-        "silver_fox_engine.ron",
-        include_str!("../../../models/vehicles/silver_fox_engine.ron"),
-    )
+    Ok(crate::vehicle::Vehicle::silver_fox()?.engine)
 }
 
-/// The shipped autopilot (`models/vehicles/piccolo_autopilot.ron`).
+/// The shipped autopilot (section `autopilot` of `models/vehicles/silver_fox.ron`,
+/// its model from the airframe's and the engine's sections).
 pub fn piccolo_autopilot() -> Result<AutopilotParams, String> {
-    parse(
-        "piccolo_autopilot.ron",
-        include_str!("../../../models/vehicles/piccolo_autopilot.ron"),
-    )
+    Ok(crate::vehicle::Vehicle::silver_fox()?.autopilot)
 }
 
 /// Level flight of `airframe` at mass `mass_kg` (use the aircraft's mass at the
@@ -150,21 +136,6 @@ mod tests {
         assert!(
             e.starts_with("no level trim at 10 m/s, n_z 1, 10 kg: it needs C_L 2.760 > cl_max 1.2"),
             "{e}"
-        );
-    }
-
-    #[test]
-    fn the_shipped_initial_throttle_is_the_cruise_trim() {
-        // silver_fox_engine.ron says initial_delta_t is the 25 m/s sea-level trim of
-        // the 10 kg aircraft: check that it is, to the 3 digits written there.
-        let af = silver_fox().unwrap();
-        let eng = silver_fox_engine().unwrap();
-        let t = level(&af, af.airspeed_mps, af.position_m[2], af.mass_kg, 1.0).unwrap();
-        let d = throttle_for(&eng, t.drag_n).unwrap();
-        assert!(
-            (eng.initial_delta_t - d).abs() < 5e-4,
-            "file {} vs trim {d}",
-            eng.initial_delta_t
         );
     }
 }

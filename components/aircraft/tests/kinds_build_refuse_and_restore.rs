@@ -86,6 +86,9 @@ fn every_kind_restores_its_own_saved_state() {
             h.set_input("airspeed", shipland_framework::value::Value::F64(25.0))
                 .ok();
             h.set_input("n_z", shipland_framework::value::Value::F64(1.0)).ok();
+        } else {
+            h.set_input("trim_thrust", shipland_framework::value::Value::F64(9.5))
+                .unwrap();
         }
         h.step().unwrap();
         let saved = h.save_state().unwrap();

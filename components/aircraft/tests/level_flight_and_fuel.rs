@@ -14,7 +14,7 @@ const G: f64 = aero::G;
 fn open_loop(delta_t: f64, n_z: f64, extra: &[String]) -> Run {
     let mut sets = vec![
         format!("throttle.values=[(0.0, {delta_t:?})]"),
-        format!("engine.initial_delta_t={delta_t:?}"),
+        format!("engine.initial_delta_t=Given({delta_t:?})"),
         format!("load.values=[(0.0, {n_z:?})]"),
     ];
     sets.extend_from_slice(extra);

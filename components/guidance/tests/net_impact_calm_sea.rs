@@ -57,29 +57,23 @@ fn the_calm_sea_autoland_hits_the_net_within_a_tenth_of_a_metre() {
 
 #[test]
 fn the_scenarios_start_trimmed_at_their_approach_speed() {
-    // Both graphs set the engine's initial throttle to the trim throttle at their
-    // start (20 m/s, 109 m, 10 kg): pin it against the aircraft crate's trim.
+    // Both graphs start the UAV at 20 m/s and 109 m; the engine starts at the
+    // thrust that holds that flight (the airframe's trim_thrust, computed at start
+    // from the vehicle file): pin it against the aircraft crate's trim.
     use shipland_aircraft::trim;
     let drag = trim::level(&trim::silver_fox().unwrap(), 20.0, 109.0, 10.0, 1.0)
         .unwrap()
         .drag_n;
-    let want = trim::throttle_for(&trim::silver_fox_engine().unwrap(), drag).unwrap();
+    let registry = shipland_components::registry();
     for graph in ["autoland_calm.ron", "autoland_sea_state_3.ron"] {
-        let text = std::fs::read_to_string(models().join(graph)).unwrap();
-        let line = text.lines().find(|l| l.contains("\"engine.initial_delta_t\"")).unwrap();
-        let got: f64 = line
-            .split(':')
-            .nth(1)
-            .unwrap()
-            .trim()
-            .trim_end_matches(',')
-            .parse()
-            .unwrap();
-        // Written to 4 decimals.
-        assert!(
-            (got - want).abs() < 5e-5,
-            "{graph}: initial throttle {got}, trim {want}"
-        );
+        let model = load(&models().join(graph), &registry, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let i = model.signal("uav/engine.thrust").unwrap();
+        let mut sim = Simulation::new(model);
+        sim.output().unwrap();
+        let shipland_framework::value::Value::F64(t) = *sim.read(i) else {
+            panic!("thrust is not a number")
+        };
+        assert!((t - drag).abs() < 1e-12, "{graph}: thrust {t} N at t = 0, trim {drag} N");
     }
 }
 

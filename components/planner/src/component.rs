@@ -180,7 +180,22 @@ impl Kind for FormationPlanner {
                 include_str!("../../../models/planning/formation_3uav_problem.ron").to_string(),
             ),
         };
-        let problem = Problem::from_ron_str(&text, &file).map_err(|e| format!("problem_file: {e}"))?;
+        // A vehicle definition the problem names is read as the problem file is
+        // (relative to it); the built-in problem's is the shipped Silver Fox.
+        let built_in = p.problem_file.is_none();
+        let dir = std::path::Path::new(&file).parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        let mut read = |rel: &str| -> Result<String, String> {
+            if built_in {
+                return match rel {
+                    "../vehicles/silver_fox.ron" => Ok(shipland_aircraft::vehicle::SILVER_FOX.to_string()),
+                    _ => Err("the built-in problem names only the shipped vehicle".to_string()),
+                };
+            }
+            let path = dir.join(rel).display().to_string();
+            let bytes = b.read_file("problem_file", &path)?;
+            String::from_utf8(bytes.to_vec()).map_err(|_| format!("{path}: not UTF-8 text"))
+        };
+        let problem = Problem::from_ron_str_with(&text, &file, &mut read).map_err(|e| format!("problem_file: {e}"))?;
         if !matches!(problem.arrival, Arrival::Glideslope { .. }) {
             return Err(format!(
                 "problem_file {file}: its arrival must be a Glideslope (the planner block plans to the glideslope's top)"

@@ -51,7 +51,7 @@
 //! ```
 //! # fn main() -> Result<(), shipland_planner::PlanError> {
 //! let text = include_str!("../../../models/planning/formation_3uav_problem.ron");
-//! let mut problem = shipland_planner::Problem::from_ron_str(text, "formation_3uav_problem.ron")?;
+//! let mut problem = shipland_planner::Problem::from_ron_str(text, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/formation_3uav_problem.ron"))?;
 //! problem.uavs.truncate(1); // one UAV, for a quick example
 //! let plan = shipland_planner::solve(&problem)?;
 //! assert!(plan.feasible, "{:?}", plan.violations);

@@ -338,11 +338,118 @@ fn default_final_airspeed_tolerance_mps() -> f64 {
     0.5
 }
 
+/// `vehicle: Definition(file: …, …)` in a problem file: the vehicle's one
+/// definition file (`models/vehicles/`, read by every consumer: the airframe, its
+/// engine, its autopilot and the planner), and the two limits on the trajectory
+/// that are the planner's own.
+#[derive(Deserialize, Clone, Debug, PartialEq)]
+#[serde(rename = "Definition", deny_unknown_fields)]
+pub struct VehicleDefinition {
+    /// The vehicle file, relative to the problem file.
+    pub file: String,
+    /// Largest |V̇|, m/s².
+    pub acceleration_max_mps2: f64,
+    /// Largest sink rate −ż, m/s.
+    pub sink_rate_max_mps: f64,
+}
+
+impl VehicleDefinition {
+    /// The planner's vehicle from the sections of vehicle file `text`: the
+    /// airframe's mass and polar, the engine's thrust, lag and fuel flow, the
+    /// autopilot's limits.
+    pub fn vehicle(&self, text: &str) -> Result<Vehicle, String> {
+        let v = shipland_aircraft::vehicle::Vehicle::parse(text)?;
+        let (a, e, ap) = (&v.airframe, &v.engine, &v.autopilot);
+        Ok(Vehicle {
+            mass_kg: a.mass_kg,
+            wing_area_m2: a.wing_area_m2,
+            cd0: a.cd0,
+            k_induced: a.k_induced,
+            cl_max: a.cl_max,
+            thrust_max_n: e.thrust_max_n,
+            t_delta_s: e.t_delta_s,
+            fuel_flow_max_kg_s: e.fuel_flow_max_kg_s,
+            n_z_min: ap.n_z_min,
+            n_z_max: ap.n_z_max,
+            n_z_rate_max_per_s: ap.n_z_rate_max_per_s,
+            phi_max_deg: ap.phi_max_deg,
+            roll_rate_max_deg_s: ap.roll_rate_max_deg_s,
+            delta_t_min: ap.delta_t_min,
+            delta_t_max: ap.delta_t_max,
+            delta_t_rate_max_per_s: ap.delta_t_rate_max_per_s,
+            airspeed_min_mps: ap.airspeed_min_mps,
+            airspeed_max_mps: ap.airspeed_max_mps,
+            acceleration_max_mps2: self.acceleration_max_mps2,
+            climb_rate_max_mps: ap.climb_rate_max_mps,
+            sink_rate_max_mps: self.sink_rate_max_mps,
+        })
+    }
+}
+
+/// Replaces a `vehicle: Definition(file: …)` of problem text by the vehicle it
+/// names, inline, keeping the text's line count (messages keep their lines).
+/// `read` reads a path relative to the problem file.
+fn resolve_vehicle(
+    text: &str,
+    file: &str,
+    read: &mut dyn FnMut(&str) -> Result<String, String>,
+) -> Result<String, PlanError> {
+    let Ok(split) = shipland_framework::graph::params::split(text) else {
+        return Ok(text.to_string()); // the parse below reports it
+    };
+    let Some(entry) = split.entries.iter().find(|e| e.key == "vehicle") else {
+        return Ok(text.to_string());
+    };
+    if !entry.value.trim_start().starts_with("Definition") {
+        return Ok(text.to_string());
+    }
+    let (line, column) = {
+        let before = &text[..entry.value_start];
+        (
+            before.matches('\n').count() + 1,
+            before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+        )
+    };
+    let syntax = |message: String| PlanError::Syntax {
+        file: file.to_string(),
+        line,
+        column,
+        message,
+    };
+    let def: VehicleDefinition = shipland_framework::graph::file::ron_options()
+        .from_str(entry.value)
+        .map_err(|e| syntax(format!("vehicle: {}", e.code)))?;
+    let vehicle_text = read(&def.file).map_err(|e| syntax(format!("vehicle: Definition(file: {:?}): {e}", def.file)))?;
+    let vehicle = def
+        .vehicle(&vehicle_text)
+        .map_err(|e| syntax(format!("vehicle: Definition(file: {:?}): {e}", def.file)))?;
+    let inline = ron::ser::to_string(&vehicle).map_err(|e| syntax(format!("vehicle: {e}")))?;
+    let end = entry.value_start + entry.value.len();
+    let lines = entry.value.matches('\n').count();
+    Ok(format!("{}{inline}{}{}", &text[..entry.value_start], "\n".repeat(lines), &text[end..]))
+}
+
 impl Problem {
-    /// Parses and validates a problem; `file` names the source in messages.
+    /// Parses and validates a problem; `file` names the source in messages. A
+    /// `vehicle: Definition(file: …)` is read from the folder of `file` (use
+    /// [`Problem::from_ron_str_with`] to read it otherwise).
     pub fn from_ron_str(text: &str, file: &str) -> Result<Self, PlanError> {
+        let dir = std::path::Path::new(file).parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        Self::from_ron_str_with(text, file, &mut |rel| {
+            std::fs::read_to_string(dir.join(rel)).map_err(|e| format!("{}: {e}", dir.join(rel).display()))
+        })
+    }
+
+    /// As [`Problem::from_ron_str`], reading a vehicle definition file with `read`
+    /// (a path relative to the problem file).
+    pub fn from_ron_str_with(
+        text: &str,
+        file: &str,
+        read: &mut dyn FnMut(&str) -> Result<String, String>,
+    ) -> Result<Self, PlanError> {
+        let text = resolve_vehicle(text, file, read)?;
         let p: Problem = shipland_framework::graph::file::ron_options()
-            .from_str(text)
+            .from_str(&text)
             .map_err(|e| PlanError::Syntax {
                 file: file.to_string(),
                 line: e.span.start.line,

@@ -7,7 +7,7 @@ mod common;
 use shipland_planner::{LandingOrder, Plan, PlanError, Problem, solve};
 
 #[test]
-fn the_sample_matches_the_shipped_vehicle_files() {
+fn the_sample_reads_the_shipped_vehicle_file() {
     let p = common::formation();
     let airframe = shipland_aircraft::trim::silver_fox().unwrap();
     let engine = shipland_aircraft::trim::silver_fox_engine().unwrap();
@@ -70,15 +70,39 @@ fn sample_text() -> &'static str {
     include_str!("../../../models/planning/formation_3uav_problem.ron")
 }
 
+/// A problem file beside the shipped ones (it names the vehicle file as they do).
+const BAD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/bad.ron");
+
 fn refused(text: &str) -> String {
-    Problem::from_ron_str(text, "bad.ron").unwrap_err().to_string()
+    Problem::from_ron_str(text, BAD).unwrap_err().to_string()
 }
 
 #[test]
 fn bad_input_is_refused_naming_the_parameter() {
     assert_eq!(
-        refused(&sample_text().replace("mass_kg: 10.0", "mass_kg: -1.0")),
-        "problem: vehicle.mass_kg: -1 must be positive"
+        refused(&sample_text().replace("acceleration_max_mps2: 4.0", "acceleration_max_mps2: -1.0")),
+        "problem: vehicle.acceleration_max_mps2: -1 must be positive"
+    );
+    // The vehicle's definition file: missing, or without a section the planner reads.
+    let e = refused(&sample_text().replace("../vehicles/silver_fox.ron", "../vehicles/no_such.ron"));
+    let line = sample_text().lines().position(|l| l.contains("vehicle: Definition(")).unwrap() + 1;
+    assert!(
+        e.starts_with(&format!("{BAD}:{line}:14: vehicle: Definition(file: \"../vehicles/no_such.ron\"): "))
+            && e.contains("no_such.ron: No such file"),
+        "{e}"
+    );
+    let e = Problem::from_ron_str_with(sample_text(), "p.ron", &mut |_| Ok("(airframe: ())".into()))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("section `airframe` of a vehicle file: "), "{e}");
+    let e = Problem::from_ron_str_with(sample_text(), "p.ron", &mut |_| {
+        Ok(shipland_aircraft::vehicle::SILVER_FOX.replace("    engine: (", "    motor: ("))
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("a vehicle file has no section `engine`; its sections: airframe, motor, autopilot"),
+        "{e}"
     );
     assert_eq!(
         refused(&sample_text().replace("    nodes: 30,", "    nodes: 30,\n    speed_free_coefficients: 0,")),
@@ -110,20 +134,21 @@ fn bad_input_is_refused_naming_the_parameter() {
 fn a_syntax_error_names_the_file_line_and_column() {
     let e = Problem::from_ron_str(
         &sample_text().replace("separation_m: 50.0", "separation: 50.0"),
-        "bad.ron",
+        BAD,
     )
     .unwrap_err();
     let PlanError::Syntax { file, line, .. } = &e else {
         panic!("{e}")
     };
-    assert_eq!(file, "bad.ron");
+    assert_eq!(file, BAD);
     let want_line = sample_text()
         .lines()
         .position(|l| l.contains("separation_m: 50.0"))
         .unwrap()
         + 1;
     assert_eq!(*line, want_line, "{e}");
-    assert!(e.to_string().starts_with(&format!("bad.ron:{want_line}:")), "{e}");
+    // The vehicle definition, resolved before the parse, keeps the lines after it.
+    assert!(e.to_string().starts_with(&format!("{BAD}:{want_line}:")), "{e}");
     assert!(e.to_string().contains("separation"), "{e}");
     let e = Problem::load(std::path::Path::new("no/such/problem.ron")).unwrap_err();
     assert!(

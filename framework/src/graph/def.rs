@@ -62,11 +62,12 @@ pub enum GraphRef {
 /// What an entry instantiates.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EntryWhat {
-    /// A registered kind, with an optional parameter file under its `params`, and
-    /// for a file kind (`fmu`) the file it is made of.
+    /// A registered kind, with parameter files under its `params`
+    /// ([`super::file::ParamsFiles`]), and for a file kind (`fmu`) the file it is
+    /// made of.
     Kind {
         kind: String,
-        params_file: Option<Located<String>>,
+        params_file: Vec<Located<String>>,
         file: Option<Located<String>>,
     },
     /// A subgraph; `params` are then overrides inside it (`{"inner.param": value}`).
@@ -86,6 +87,8 @@ pub struct EntryDef {
     pub count: Option<usize>,
     /// One override set per copy.
     pub per_copy: Vec<ParamSrc>,
+    /// For a subgraph: its named files replaced, relative to this graph's folder.
+    pub files: BTreeMap<String, Located<String>>,
 }
 
 impl EntryDef {
@@ -115,14 +118,28 @@ impl EntryDef {
         self
     }
 
-    /// A parameter file under the entry's `params` (a kind entry only).
+    /// A parameter file under the entry's `params` (a kind entry only); called
+    /// again, another one after it ([`super::file::ParamsFiles`]).
     pub fn params_file(&mut self, path: &str) -> &mut Self {
         if let EntryWhat::Kind { params_file, .. } = &mut self.what {
-            *params_file = Some(Located {
+            params_file.push(Located {
                 value: path.to_string(),
                 loc: self.loc.clone(),
             });
         }
+        self
+    }
+
+    /// For a subgraph: its named file `name` replaced by `path` (relative to this
+    /// graph's folder).
+    pub fn file(&mut self, name: &str, path: &str) -> &mut Self {
+        self.files.insert(
+            name.to_string(),
+            Located {
+                value: path.to_string(),
+                loc: self.loc.clone(),
+            },
+        );
         self
     }
 }
@@ -150,6 +167,9 @@ pub struct GraphDef {
     pub split: Option<super::file::SplitSpec>,
     /// Plugin libraries whose kinds the graph uses (see [`super::file::GraphFile::plugins`]).
     pub plugins: Vec<Located<String>>,
+    /// Named files its parameter files refer to as `@name`, relative to `base_dir`
+    /// ([`super::file::ParamsFiles`]).
+    pub files: BTreeMap<String, Located<String>>,
     /// The folder relative paths in this graph are resolved against.
     pub base_dir: PathBuf,
     /// Where this graph was written, for messages: a file, or `(built in Rust)`.
@@ -180,6 +200,7 @@ impl GraphDef {
             params,
             count: None,
             per_copy: Vec::new(),
+            files: BTreeMap::new(),
         });
         self.components
             .last_mut()
@@ -193,7 +214,7 @@ impl GraphDef {
             name,
             EntryWhat::Kind {
                 kind: kind.to_string(),
-                params_file: None,
+                params_file: Vec::new(),
                 file: None,
             },
             ParamSrc::generated(params),

@@ -77,6 +77,38 @@ pub struct GraphFile<'a> {
     /// [`super::split`]).
     #[serde(default)]
     pub split: Option<SplitSpec>,
+    /// Named files that parameter files refer to as `@name` (paths relative to this
+    /// file); a graph including this one may point a name at another file. See
+    /// [`ParamsFiles`].
+    #[serde(default)]
+    pub files: BTreeMap<String, String>,
+}
+
+/// `params_file`: one parameter file or several, applied in order (later ones win).
+///
+/// Each is `PATH[#SECTION][ -> FIELD]`:
+/// - `PATH` is relative to the graph's file, or `@name`, a file the graph names in
+///   its `files` (which a graph including it may replace: one vehicle file read by
+///   every component of a UAV subgraph, swapped by one line of the include);
+/// - `#SECTION` takes one field of the file's top-level struct (a file of several
+///   components' parameters);
+/// - `-> FIELD` applies it to the struct parameter `FIELD` of the component, keeping
+///   only the fields that parameter has (the autopilot's model of its aircraft, from
+///   the airframe's and the engine's sections).
+#[derive(Debug, Deserialize, Clone, PartialEq)]
+#[serde(untagged)]
+pub enum ParamsFiles {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl ParamsFiles {
+    pub fn as_slice(&self) -> &[String] {
+        match self {
+            ParamsFiles::One(s) => std::slice::from_ref(s),
+            ParamsFiles::Many(v) => v,
+        }
+    }
 }
 
 /// The two sides of a split run: the components of the ground station (paths,
@@ -123,9 +155,13 @@ pub struct EntrySpec<'a> {
     pub path: Option<String>,
     #[serde(default)]
     pub rate_hz: Option<f64>,
-    /// A RON file of parameters under `params` (relative to this file).
+    /// RON files of parameters under `params` (see [`ParamsFiles`]).
     #[serde(default)]
-    pub params_file: Option<String>,
+    pub params_file: Option<ParamsFiles>,
+    /// For a subgraph: its named files replaced (`{"vehicle": "vehicles/x.ron"}`,
+    /// relative to this file).
+    #[serde(default)]
+    pub files: BTreeMap<String, String>,
     /// For a kind: its parameters `(a: 1.0)`. For a subgraph: overrides `{"inner.a": 1.0}`.
     #[serde(borrow, default = "empty_params")]
     pub params: &'a RawValue,
@@ -176,12 +212,17 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
     for e in &file.components {
         let loc = src.find_quoted(&e.name, 0);
         let what = match (&e.kind, &e.graph) {
-            (Some(kind), None) => EntryWhat::Kind {
+            (Some(kind), None) if e.files.is_empty() => EntryWhat::Kind {
                 kind: kind.clone(),
-                params_file: e.params_file.as_ref().map(|p| Located {
-                    value: p.clone(),
-                    loc: src.find_quoted(p, 0),
-                }),
+                params_file: e
+                    .params_file
+                    .iter()
+                    .flat_map(ParamsFiles::as_slice)
+                    .map(|p| Located {
+                        value: p.clone(),
+                        loc: src.find_quoted(p, 0),
+                    })
+                    .collect(),
                 file: e.path.as_ref().map(|p| Located {
                     value: p.clone(),
                     loc: src.find_quoted(p, 0),
@@ -202,6 +243,15 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
                     loc: src.find_quoted(graph, 0),
                 })
             }
+            (Some(kind), None) => {
+                return Err(Error::invalid(
+                    Some(loc),
+                    format!(
+                        "component `{}` of kind `{kind}`: `files` names the files of a subgraph; a component takes its files in `params_file`",
+                        e.name
+                    ),
+                ));
+            }
             _ => {
                 return Err(Error::invalid(
                     Some(loc),
@@ -220,6 +270,7 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
             params: param(e.params),
             count: e.count,
             per_copy: e.per_copy.iter().map(|r| param(r)).collect(),
+            files: located_files(src, &e.files),
         });
     }
     let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
@@ -296,9 +347,25 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
                 loc: src.find_quoted(p, 0),
             })
             .collect(),
+        files: located_files(src, &file.files),
         base_dir: src.path.parent().map(std::path::Path::to_path_buf).unwrap_or_default(),
         place: src.display_path(),
     })
+}
+
+fn located_files(src: &SourceFile, files: &BTreeMap<String, String>) -> BTreeMap<String, Located<String>> {
+    files
+        .iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                Located {
+                    value: v.clone(),
+                    loc: src.find_quoted(v, 0),
+                },
+            )
+        })
+        .collect()
 }
 
 /// What `ron` reports, said for a user: the nesting limit as a rule (not the library's

@@ -557,7 +557,7 @@ fn flatten_def(
                         def,
                         entry,
                         kind,
-                        params_file.as_ref(),
+                        params_file,
                         per_copy,
                         &path,
                         inherited,
@@ -590,6 +590,7 @@ fn flatten_def(
                         }
                         GraphRef::Def(d) => ((**d).clone(), None),
                     };
+                    let sub_def = with_files(sub_def, entry, def, &path)?;
                     // Innermost overrides first: this entry's, its copy's, then the outer ones.
                     let mut mine = targeted_map(ctx, &entry.params, &loc, &path)?;
                     if let Some(pc) = per_copy {
@@ -963,7 +964,7 @@ fn leaf_of(
     def: &GraphDef,
     entry: &EntryDef,
     kind: &str,
-    params_file: Option<&Located<String>>,
+    params_file: &[Located<String>],
     per_copy: Option<&ParamSrc>,
     path: &str,
     inherited: &[Targeted],
@@ -982,16 +983,9 @@ fn leaf_of(
         None => ("()".to_string(), Origin::Generated),
     };
     let mut overrides: Vec<Override> = Vec::new();
-    // Layer 1: the parameter file.
-    if let Some(pf) = params_file {
-        let idx = ctx
-            .sources
-            .read(ctx.loader, &def.base_dir.join(&pf.value), Some(pf.loc.clone()))?;
-        let src = ParamSrc {
-            text: ctx.sources.files[idx].text.clone(),
-            origin: Origin::File { file: idx, offset: 0 },
-        };
-        overrides.extend(overrides_of(&ctx.sources, &src, loc)?);
+    // Layer 1: the parameter files, in order.
+    for pf in params_file {
+        overrides.extend(params_file_layer(ctx, def, pf, &base, loc)?);
     }
     // Layers 2 and 3: the entry's own params, then its copy's.
     for src in std::iter::once(&entry.params).chain(per_copy) {
@@ -1036,6 +1030,136 @@ fn leaf_of(
         index,
         base_dir: def.base_dir.clone(),
     })
+}
+
+/// A subgraph with the named files its include replaces (`files: {"vehicle": …}`),
+/// each resolved against the including graph's folder.
+fn with_files(mut sub: GraphDef, entry: &EntryDef, def: &GraphDef, path: &str) -> Result<GraphDef, Error> {
+    for (name, f) in &entry.files {
+        let Some(slot) = sub.files.get_mut(name) else {
+            let declared: Vec<&str> = sub.files.keys().map(String::as_str).collect();
+            return Err(Error::UnknownName {
+                loc: Some(f.loc.clone()),
+                message: format!(
+                    "subgraph `{path}` names no file `{name}` in its `files`{}",
+                    if declared.is_empty() {
+                        "; it names none".to_string()
+                    } else {
+                        format!("; it names: {}", declared.join(", "))
+                    }
+                ),
+            });
+        };
+        *slot = Located {
+            value: def.base_dir.join(&f.value).display().to_string(),
+            loc: f.loc.clone(),
+        };
+    }
+    Ok(sub)
+}
+
+/// One `params_file` entry (`PATH[#SECTION][ -> FIELD]`, see
+/// [`super::file::ParamsFiles`]) as overrides on the kind's defaults `base`.
+fn params_file_layer(
+    ctx: &mut Ctx,
+    def: &GraphDef,
+    pf: &Located<String>,
+    base: &str,
+    entry_loc: &Loc,
+) -> Result<Vec<Override>, Error> {
+    let bad = |message: String| Error::invalid(Some(pf.loc.clone()), message);
+    let (spec, field) = match pf.value.split_once("->") {
+        Some((s, f)) => (s.trim(), Some(f.trim())),
+        None => (pf.value.trim(), None),
+    };
+    let (file, section) = match spec.split_once('#') {
+        Some((f, s)) => (f.trim(), Some(s.trim())),
+        None => (spec, None),
+    };
+    let path = match file.strip_prefix('@') {
+        Some(name) => {
+            let Some(f) = def.files.get(name) else {
+                let declared: Vec<&str> = def.files.keys().map(String::as_str).collect();
+                return Err(Error::UnknownName {
+                    loc: Some(pf.loc.clone()),
+                    message: format!(
+                        "params_file `{}`: this graph names no file `{name}`; {}",
+                        pf.value,
+                        if declared.is_empty() {
+                            "declare it in the graph's `files: {\"name\": \"path.ron\"}`".to_string()
+                        } else {
+                            format!("its `files` name: {}", declared.join(", "))
+                        }
+                    ),
+                });
+            };
+            def.base_dir.join(&f.value)
+        }
+        None => def.base_dir.join(file),
+    };
+    let idx = ctx.sources.read(ctx.loader, &path, Some(pf.loc.clone()))?;
+    let text = ctx.sources.files[idx].text.clone();
+    let whole = ParamSrc {
+        text: text.clone(),
+        origin: Origin::File { file: idx, offset: 0 },
+    };
+    let src = match section {
+        None => whole,
+        Some(name) => {
+            let split = params::split(&text).map_err(|e| Error::Syntax {
+                loc: ctx.sources.loc_of(&whole.origin.shifted(e.offset)),
+                message: e.message,
+            })?;
+            let Some(e) = split.entries.iter().find(|e| e.key == name) else {
+                let have: Vec<&str> = split.entries.iter().map(|e| e.key).collect();
+                return Err(bad(format!(
+                    "params_file `{}`: {} has no section `{name}`{}; its sections: {}",
+                    pf.value,
+                    path.display(),
+                    did_you_mean(&closest(name, have.iter().copied())),
+                    have.join(", ")
+                )));
+            };
+            ParamSrc {
+                text: e.value.to_string(),
+                origin: Origin::File {
+                    file: idx,
+                    offset: e.value_start,
+                },
+            }
+        }
+    };
+    let mut out = overrides_of(&ctx.sources, &src, entry_loc)?;
+    if let Some(field) = field {
+        // The fields the kind's parameter `field` has: only those are taken.
+        let fields: Vec<String> = params::split(base)
+            .ok()
+            .and_then(|b| b.entries.iter().find(|e| e.key == field).map(|e| e.value.to_string()))
+            .and_then(|v| params::split(&v).ok().map(|s| s.entries.iter().map(|e| e.key.to_string()).collect()))
+            .unwrap_or_default();
+        if fields.is_empty() && base.trim() == "()" {
+            // An unknown kind: its own error comes when it is built.
+        } else if fields.is_empty() {
+            return Err(bad(format!(
+                "params_file `{}`: the component has no struct parameter `{field}` to apply it to",
+                pf.value
+            )));
+        }
+        if !fields.is_empty() {
+            out.retain(|o| o.key.first().is_some_and(|k| fields.contains(k)));
+        }
+        if out.is_empty() {
+            return Err(bad(format!(
+                "params_file `{}`: none of its fields is a field of `{field}` ({})",
+                pf.value,
+                fields.join(", ")
+            )));
+        }
+        for o in &mut out {
+            o.key.insert(0, field.to_string());
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
