@@ -28,10 +28,15 @@ fn refused(path: &Path) -> String {
 /// `field` (a number) of the merged parameters of block `path`.
 fn param(m: &Model, path: &str, field: &str) -> f64 {
     let p = &m.blocks[m.block(path).unwrap_or_else(|| panic!("no block {path}"))].params;
-    let at = p.find(&format!("{field}:")).unwrap_or_else(|| panic!("no {field} in {p}"));
+    let at = p
+        .find(&format!("{field}:"))
+        .unwrap_or_else(|| panic!("no {field} in {p}"));
     let rest = &p[at + field.len() + 1..];
     let end = rest.find([',', ')']).unwrap();
-    rest[..end].trim().parse().unwrap_or_else(|e| panic!("{field}: {e} in {p}"))
+    rest[..end]
+        .trim()
+        .parse()
+        .unwrap_or_else(|e| panic!("{field}: {e} in {p}"))
 }
 
 /// The first output of the scenario: the engine's thrust at t = 0.
@@ -61,11 +66,16 @@ fn the_uav_reads_its_one_file_and_starts_trimmed_at_the_scenarios_conditions() {
         ("k_induced", v.airframe.k_induced),
         ("thrust_max_n", v.engine.thrust_max_n),
     ] {
-        assert!(model.contains(&format!("{field}: {want:?}")), "{field} {want} in {model}");
+        assert!(
+            model.contains(&format!("{field}: {want:?}")),
+            "{field} {want} in {model}"
+        );
     }
     // The engine starts at the drag of the scenario's initial flight (20 m/s at
     // 109 m, not the file's 25 m/s at 100 m), computed at start.
-    let drag = shipland_aircraft::trim::level(&v.airframe, 20.0, 109.0, 10.0, 1.0).unwrap().drag_n;
+    let drag = shipland_aircraft::trim::level(&v.airframe, 20.0, 109.0, 10.0, 1.0)
+        .unwrap()
+        .drag_n;
     let t = thrust_at_start(m);
     assert!((t - drag).abs() < 1e-12, "thrust {t} N at t = 0, trim {drag} N");
 }
@@ -83,8 +93,14 @@ fn heavier(name: &str, edits: &[(&str, &str)], include: &str) -> std::path::Path
     std::fs::write(d.join("vehicles/heavy.ron"), v).unwrap();
     let graph = std::fs::read_to_string(root().join("models/autoland_calm.ron"))
         .unwrap()
-        .replace("\"uav/silver_fox_uav.ron\"", &format!("{:?}, {include}", root().join("models/uav/silver_fox_uav.ron")))
-        .replace("params_file: \"", &format!("params_file: \"{}/", root().join("models").display()));
+        .replace(
+            "\"uav/silver_fox_uav.ron\"",
+            &format!("{:?}, {include}", root().join("models/uav/silver_fox_uav.ron")),
+        )
+        .replace(
+            "params_file: \"",
+            &format!("params_file: \"{}/", root().join("models").display()),
+        );
     std::fs::write(d.join("scenario.ron"), graph).unwrap();
     d.join("scenario.ron")
 }
@@ -93,7 +109,10 @@ fn heavier(name: &str, edits: &[(&str, &str)], include: &str) -> std::path::Path
 fn another_airframe_is_one_file_and_one_line_of_the_include() {
     let g = heavier(
         "one_vehicle_heavier",
-        &[("mass_kg: 10.0", "mass_kg: 12.0"), ("thrust_max_n: 40.0", "thrust_max_n: 48.0")],
+        &[
+            ("mass_kg: 10.0", "mass_kg: 12.0"),
+            ("thrust_max_n: 40.0", "thrust_max_n: 48.0"),
+        ],
         r#"files: {"vehicle": "vehicles/heavy.ron"}"#,
     );
     let m = model(&g).unwrap();
@@ -107,7 +126,9 @@ fn another_airframe_is_one_file_and_one_line_of_the_include() {
     );
     let mut af = shipland_aircraft::vehicle::Vehicle::silver_fox().unwrap().airframe;
     af.mass_kg = 12.0;
-    let drag = shipland_aircraft::trim::level(&af, 20.0, 109.0, 12.0, 1.0).unwrap().drag_n;
+    let drag = shipland_aircraft::trim::level(&af, 20.0, 109.0, 12.0, 1.0)
+        .unwrap()
+        .drag_n;
     assert!((thrust_at_start(m) - drag).abs() < 1e-12);
 
     // An airframe that cannot hold its initial flight is refused at t = 0 with
@@ -129,7 +150,11 @@ fn another_airframe_is_one_file_and_one_line_of_the_include() {
 
 #[test]
 fn a_file_or_a_section_named_wrongly_is_refused_at_its_place() {
-    let g = heavier("one_vehicle_unknown_name", &[], r#"files: {"vehicel": "vehicles/heavy.ron"}"#);
+    let g = heavier(
+        "one_vehicle_unknown_name",
+        &[],
+        r#"files: {"vehicel": "vehicles/heavy.ron"}"#,
+    );
     let e = refused(&g);
     assert!(
         e.contains("scenario.ron:")
@@ -181,12 +206,16 @@ fn a_file_or_a_section_named_wrongly_is_refused_at_its_place() {
     let e = refused(&write(r#""@vehicles#engine""#));
     assert!(
         e.contains("g.ron:2:")
-            && e.contains("params_file `@vehicles#engine`: this graph names no file `vehicles`; its `files` name: vehicle"),
+            && e.contains(
+                "params_file `@vehicles#engine`: this graph names no file `vehicles`; its `files` name: vehicle"
+            ),
         "{e}"
     );
     let e = refused(&write(r#"["@vehicle#engine", "@vehicle#airframe -> model"]"#));
     assert!(
-        e.contains("params_file `@vehicle#airframe -> model`: the component has no struct parameter `model` to apply it to"),
+        e.contains(
+            "params_file `@vehicle#airframe -> model`: the component has no struct parameter `model` to apply it to"
+        ),
         "{e}"
     );
     // Named right, the section is the engine's parameters.

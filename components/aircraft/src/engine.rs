@@ -168,9 +168,7 @@ impl Kind for Engine {
         let (n0, trim_thrust) = match p.initial_delta_t {
             InitialThrottle::Given(d) if (0.0..=1.0).contains(&d) => (p.k_delta_rev_s * d, None),
             InitialThrottle::Given(d) => {
-                return Err(format!(
-                    "initial_delta_t: Given({d}) must be a throttle within [0, 1]"
-                ));
+                return Err(format!("initial_delta_t: Given({d}) must be a throttle within [0, 1]"));
             }
             InitialThrottle::Trim => {
                 for o in [thrust, n, fuel_flow] {
@@ -329,7 +327,9 @@ mod tests {
         h.set_input("delta_t", Value::F64(0.5)).unwrap();
         let e = h.output_only().unwrap_err();
         assert!(
-            e.contains("trim_thrust is not connected (or NaN) and initial_delta_t is Trim: wire the airframe's trim_thrust"),
+            e.contains(
+                "trim_thrust is not connected (or NaN) and initial_delta_t is Trim: wire the airframe's trim_thrust"
+            ),
             "{e}"
         );
     }

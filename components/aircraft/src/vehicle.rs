@@ -29,7 +29,10 @@ pub fn section<'a>(text: &'a str, name: &str) -> Result<&'a str, String> {
         .map(|e| e.value)
         .ok_or_else(|| {
             let have: Vec<&str> = split.entries.iter().map(|e| e.key).collect();
-            format!("a vehicle file has no section `{name}`; its sections: {}", have.join(", "))
+            format!(
+                "a vehicle file has no section `{name}`; its sections: {}",
+                have.join(", ")
+            )
         })
 }
 

@@ -73,7 +73,10 @@ fn the_scenarios_start_trimmed_at_their_approach_speed() {
         let shipland_framework::value::Value::F64(t) = *sim.read(i) else {
             panic!("thrust is not a number")
         };
-        assert!((t - drag).abs() < 1e-12, "{graph}: thrust {t} N at t = 0, trim {drag} N");
+        assert!(
+            (t - drag).abs() < 1e-12,
+            "{graph}: thrust {t} N at t = 0, trim {drag} N"
+        );
     }
 }
 

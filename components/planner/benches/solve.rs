@@ -13,7 +13,10 @@ use std::time::Instant;
 fn problem(m: usize, method: Method) -> Problem {
     let mut p = Problem::from_ron_str(
         include_str!("../../../models/planning/formation_3uav_problem.ron"),
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/formation_3uav_problem.ron"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planning/formation_3uav_problem.ron"
+        ),
     )
     .expect("the sample problem parses");
     for (name, y, z) in [("uav4", 300.0, 120.0), ("uav5", -300.0, 80.0)] {

@@ -13,7 +13,10 @@ use shipland_planner::{Method, Problem, UavStart, solve};
 fn problem(start: Option<UavStart>, method: Method) -> Problem {
     let mut p = Problem::from_ron_str(
         include_str!("../../../models/planning/formation_3uav_problem.ron"),
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/formation_3uav_problem.ron"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planning/formation_3uav_problem.ron"
+        ),
     )
     .expect("the sample problem parses");
     p.uavs.truncate(1);

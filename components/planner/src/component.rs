@@ -183,7 +183,10 @@ impl Kind for FormationPlanner {
         // A vehicle definition the problem names is read as the problem file is
         // (relative to it); the built-in problem's is the shipped Silver Fox.
         let built_in = p.problem_file.is_none();
-        let dir = std::path::Path::new(&file).parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        let dir = std::path::Path::new(&file)
+            .parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_default();
         let mut read = |rel: &str| -> Result<String, String> {
             if built_in {
                 return match rel {

@@ -702,7 +702,14 @@ mod tests {
 
     fn model() -> Model {
         let text = include_str!("../../../models/planning/formation_3uav_problem.ron");
-        let mut p = crate::Problem::from_ron_str(text, concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/formation_3uav_problem.ron")).unwrap();
+        let mut p = crate::Problem::from_ron_str(
+            text,
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../models/planning/formation_3uav_problem.ron"
+            ),
+        )
+        .unwrap();
         p.wind_mps = [0.0; 3];
         Model::new(&p).unwrap()
     }

@@ -419,14 +419,20 @@ fn resolve_vehicle(
     let def: VehicleDefinition = shipland_framework::graph::file::ron_options()
         .from_str(entry.value)
         .map_err(|e| syntax(format!("vehicle: {}", e.code)))?;
-    let vehicle_text = read(&def.file).map_err(|e| syntax(format!("vehicle: Definition(file: {:?}): {e}", def.file)))?;
+    let vehicle_text =
+        read(&def.file).map_err(|e| syntax(format!("vehicle: Definition(file: {:?}): {e}", def.file)))?;
     let vehicle = def
         .vehicle(&vehicle_text)
         .map_err(|e| syntax(format!("vehicle: Definition(file: {:?}): {e}", def.file)))?;
     let inline = ron::ser::to_string(&vehicle).map_err(|e| syntax(format!("vehicle: {e}")))?;
     let end = entry.value_start + entry.value.len();
     let lines = entry.value.matches('\n').count();
-    Ok(format!("{}{inline}{}{}", &text[..entry.value_start], "\n".repeat(lines), &text[end..]))
+    Ok(format!(
+        "{}{inline}{}{}",
+        &text[..entry.value_start],
+        "\n".repeat(lines),
+        &text[end..]
+    ))
 }
 
 impl Problem {
@@ -434,7 +440,10 @@ impl Problem {
     /// `vehicle: Definition(file: …)` is read from the folder of `file` (use
     /// [`Problem::from_ron_str_with`] to read it otherwise).
     pub fn from_ron_str(text: &str, file: &str) -> Result<Self, PlanError> {
-        let dir = std::path::Path::new(file).parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        let dir = std::path::Path::new(file)
+            .parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_default();
         Self::from_ron_str_with(text, file, &mut |rel| {
             std::fs::read_to_string(dir.join(rel)).map_err(|e| format!("{}: {e}", dir.join(rel).display()))
         })

@@ -131,7 +131,10 @@ fn one_uav_from_ahead_turns_back() {
 fn a_whole_approach_to_just_before_the_net() {
     let file = Problem::from_ron_str(
         include_str!("../../../models/planning/whole_approach_problem.ron"),
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/whole_approach_problem.ron"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planning/whole_approach_problem.ron"
+        ),
     )
     .unwrap();
     let (gamma, before) = (6.0_f64.to_radians(), 25.0);

@@ -85,10 +85,15 @@ fn bad_input_is_refused_naming_the_parameter() {
     );
     // The vehicle's definition file: missing, or without a section the planner reads.
     let e = refused(&sample_text().replace("../vehicles/silver_fox.ron", "../vehicles/no_such.ron"));
-    let line = sample_text().lines().position(|l| l.contains("vehicle: Definition(")).unwrap() + 1;
+    let line = sample_text()
+        .lines()
+        .position(|l| l.contains("vehicle: Definition("))
+        .unwrap()
+        + 1;
     assert!(
-        e.starts_with(&format!("{BAD}:{line}:14: vehicle: Definition(file: \"../vehicles/no_such.ron\"): "))
-            && e.contains("no_such.ron: No such file"),
+        e.starts_with(&format!(
+            "{BAD}:{line}:14: vehicle: Definition(file: \"../vehicles/no_such.ron\"): "
+        )) && e.contains("no_such.ron: No such file"),
         "{e}"
     );
     let e = Problem::from_ron_str_with(sample_text(), "p.ron", &mut |_| Ok("(airframe: ())".into()))
@@ -132,11 +137,7 @@ fn bad_input_is_refused_naming_the_parameter() {
 
 #[test]
 fn a_syntax_error_names_the_file_line_and_column() {
-    let e = Problem::from_ron_str(
-        &sample_text().replace("separation_m: 50.0", "separation: 50.0"),
-        BAD,
-    )
-    .unwrap_err();
+    let e = Problem::from_ron_str(&sample_text().replace("separation_m: 50.0", "separation: 50.0"), BAD).unwrap_err();
     let PlanError::Syntax { file, line, .. } = &e else {
         panic!("{e}")
     };

@@ -1135,7 +1135,11 @@ fn params_file_layer(
         let fields: Vec<String> = params::split(base)
             .ok()
             .and_then(|b| b.entries.iter().find(|e| e.key == field).map(|e| e.value.to_string()))
-            .and_then(|v| params::split(&v).ok().map(|s| s.entries.iter().map(|e| e.key.to_string()).collect()))
+            .and_then(|v| {
+                params::split(&v)
+                    .ok()
+                    .map(|s| s.entries.iter().map(|e| e.key.to_string()).collect())
+            })
             .unwrap_or_default();
         if fields.is_empty() && base.trim() == "()" {
             // An unknown kind: its own error comes when it is built.

@@ -520,7 +520,10 @@ pub fn check(problem: &Problem, plan: &Plan) -> Vec<String> {
 pub fn formation() -> Problem {
     Problem::from_ron_str(
         include_str!("../../../../models/planning/formation_3uav_problem.ron"),
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planning/formation_3uav_problem.ron"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planning/formation_3uav_problem.ron"
+        ),
     )
     .unwrap()
 }
