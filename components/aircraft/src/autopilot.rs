@@ -53,7 +53,8 @@ pub struct AutopilotModel {
     pub thrust_max_n: f64,
 }
 
-/// Parameters of [`Autopilot`]. Defaults: `models/vehicles/piccolo_autopilot.ron`.
+/// Parameters of [`Autopilot`]. Defaults: section `autopilot` of `models/vehicles/silver_fox.ron`, its
+/// `model` from the sections `airframe` and `engine`.
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AutopilotParams {

@@ -11,7 +11,7 @@ use shipland_framework::math;
 use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
 
-/// Parameters of [`Engine`]. Defaults: `models/vehicles/silver_fox_engine.ron`.
+/// Parameters of [`Engine`]. Defaults: section `engine` of `models/vehicles/silver_fox.ron`.
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EngineParams {

@@ -15,7 +15,8 @@ use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
 
 /// Parameters of [`PointMassAircraft`]: the airframe and the initial conditions.
-/// Defaults: `models/vehicles/silver_fox.ron` (an ACR Silver Fox class UAV).
+/// Defaults: section `airframe` of `models/vehicles/silver_fox.ron` (an ACR Silver Fox
+/// class UAV).
 #[derive(Serialize, Deserialize, Clone, Debug, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointMassParams {

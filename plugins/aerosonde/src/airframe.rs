@@ -199,7 +199,7 @@ impl Kind for AerosondeAirframe {
     const DEFAULT_RATE_HZ: Option<f64> = Some(100.0);
     type Params = AerosondeAirframeParams;
     fn defaults() -> String {
-        include_str!("../../../models/vehicles/aerosonde.ron").to_string()
+        crate::params::shipped_section("airframe")
     }
 
     fn build(p: AerosondeAirframeParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {

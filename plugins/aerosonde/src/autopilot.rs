@@ -20,7 +20,7 @@ use shipland_framework::registry::Kind;
 use shipland_framework::value::Value;
 
 /// Parameters of [`AerosondeAutopilot`]. Defaults:
-/// `models/vehicles/aerosonde_autopilot.ron`, with the design of each gain.
+/// section `autopilot` of `models/vehicles/aerosonde.ron`, with the design of each gain.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AerosondeAutopilotParams {
@@ -281,7 +281,7 @@ struct Laws {
 /// limit in the direction it pushes.
 ///
 /// **Gains** are the book's design (ch. 6) for this airframe at 25 m/s and 100 m,
-/// from its transfer-function coefficients; `models/vehicles/aerosonde_autopilot.ron`
+/// from its transfer-function coefficients; section `autopilot` of `models/vehicles/aerosonde.ron`
 /// gives each gain's derivation (recomputed and pinned by the crate's tests). Step
 /// responses measured on the shipped airframe at 25 m/s: turn rate 0.15 rad/s within
 /// 5 % in 1.9 s, no overshoot; climb rate 2 m/s within 5 % in 3.6 s, overshoot 0.4 %;
@@ -407,7 +407,7 @@ impl Kind for AerosondeAutopilot {
     const DEFAULT_RATE_HZ: Option<f64> = Some(100.0);
     type Params = AerosondeAutopilotParams;
     fn defaults() -> String {
-        include_str!("../../../models/vehicles/aerosonde_autopilot.ron").to_string()
+        crate::params::shipped_section("autopilot")
     }
 
     fn build(p: AerosondeAutopilotParams, b: &mut Builder) -> Result<Box<dyn Component>, String> {

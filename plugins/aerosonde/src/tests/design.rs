@@ -1,6 +1,6 @@
 //! The book's linear models of the airframe (Beard & McLain, ch. 5) at a trim, and
 //! the autopilot design of its chapter 6 from them: what the shipped gains of
-//! `models/vehicles/aerosonde_autopilot.ron` were computed with, and what the mode
+//! section `autopilot` of `models/vehicles/aerosonde.ron` were computed with, and what the mode
 //! checks compare the nonlinear model against.
 //!
 //! - Transfer-function coefficients (ch. 5): roll φ/δa = a_φ2 / (s (s + a_φ1)), pitch
@@ -208,7 +208,7 @@ pub(crate) struct Choices {
     pub delta_max: f64,
 }
 
-/// The shipped design (see `models/vehicles/aerosonde_autopilot.ron`).
+/// The shipped design (see section `autopilot` of `models/vehicles/aerosonde.ron`).
 pub(crate) fn shipped_choices() -> Choices {
     Choices {
         e_phi_max: 30.0_f64.to_radians(),

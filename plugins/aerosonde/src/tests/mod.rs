@@ -20,14 +20,14 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str) -> T {
     shipland_framework::graph::file::ron_options().from_str(text).unwrap()
 }
 
-/// The shipped airframe (`models/vehicles/aerosonde.ron`).
+/// The shipped airframe (section `airframe` of `models/vehicles/aerosonde.ron`).
 pub(crate) fn shipped_airframe() -> AerosondeAirframeParams {
-    parse(include_str!("../../../../models/vehicles/aerosonde.ron"))
+    parse(&crate::params::shipped_section("airframe"))
 }
 
-/// The shipped autopilot (`models/vehicles/aerosonde_autopilot.ron`).
+/// The shipped autopilot (section `autopilot` of `models/vehicles/aerosonde.ron`).
 pub(crate) fn shipped_autopilot() -> crate::autopilot::AerosondeAutopilotParams {
-    parse(include_str!("../../../../models/vehicles/aerosonde_autopilot.ron"))
+    parse(&crate::params::shipped_section("autopilot"))
 }
 
 /// A registry of this crate's kinds and the test ground station.
