@@ -57,6 +57,14 @@ pub fn load_problem(path: &Path) -> Result<Problem, Error> {
             // The planner gives the parser's words; say them as for a graph file
             // (closest field names, the bracket left open) and how to fix them.
             let text = std::fs::read_to_string(path).unwrap_or_default();
+            // A vehicle definition it cannot read: that message as it is.
+            let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            let text = match shipland_planner::problem::resolve_vehicle(&text, &file, &mut |rel| {
+                std::fs::read_to_string(dir.join(rel)).map_err(|e| format!("{}: {e}", dir.join(rel).display()))
+            }) {
+                Ok(t) => t,
+                Err(e) => return Err(Error::invalid(None, e.to_string())),
+            };
             let src = SourceFile::new(path, text);
             let message = match shipland_framework::graph::file::ron_options().from_str::<Problem>(&src.text) {
                 Err(e) => {

@@ -18,7 +18,13 @@ fn variant(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
     let text = sample_text();
     assert!(text.contains(from), "the sample no longer holds `{from}`");
     let p = dir.join(name);
-    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    // The vehicle file it names, where the copy can find it.
+    let vehicle = common::root().join("models/vehicles/silver_fox.ron");
+    let text = text.replacen(from, to, 1).replace(
+        "\"../vehicles/silver_fox.ron\"",
+        &format!("{:?}", vehicle.display().to_string()),
+    );
+    std::fs::write(&p, text).unwrap();
     p
 }
 

@@ -132,6 +132,7 @@ mod tests {
             follow_on_direction: [1.0, 0.0, 0.0],
             follow_on_speed_mps: norm(v),
             follow_on_m,
+            hold: None,
             nodes,
         }
     }

@@ -38,6 +38,12 @@
 //! added during the run is not planned for: the number of UAVs is fixed by the
 //! graph.
 //!
+//! **Holding.** With the problem's `schedule.hold`, a UAV whose slot is far later
+//! than it could arrive flies whole orbits where it starts (in the ship's frame
+//! they drift aft with the air), turning away from the others, before its planned
+//! path ([`crate::problem::Hold`]); the reference follows the orbits, and each
+//! UAV's `hold_orbits` (and `hold_exit_s`) is reported.
+//!
 //! **A plan that cannot meet the constraints is never sent as good.** The planner
 //! then widens the slots (Δ × 1.5, twice at most); if no plan is feasible, every
 //! reference stays invalid (each path follower flies its own straight line to the
@@ -345,6 +351,24 @@ impl FormationPlanner {
         for u in plan.uavs {
             ctx.report(&format!("{}.slot_time_s", u.name), t_pub + u.slot_time_s);
             ctx.report(&format!("{}.planned_arrival_s", u.name), t_pub + u.arrival_time_s);
+            ctx.report(
+                &format!("{}.hold_orbits", u.name),
+                u.hold.map_or(0, |h| h.orbits) as u64,
+            );
+            if let Some(h) = &u.hold {
+                ctx.report(&format!("{}.hold_exit_s", u.name), t_pub + h.exit_s);
+                ctx.log(
+                    LogLevel::Info,
+                    format!(
+                        "{} holds: {} orbit(s) at {:.0}° bank, {:.1} s each, leaving them at {:.1} s",
+                        u.name,
+                        h.orbits,
+                        h.bank_deg,
+                        h.period_s,
+                        t_pub + h.exit_s
+                    ),
+                );
+            }
             if let Some(k) = self.names.iter().position(|n| *n == u.name) {
                 self.state.slots[k] = Some(t_pub + u.slot_time_s);
                 self.state.refs[k] = Some(Flown {

@@ -107,6 +107,11 @@ pub(crate) struct Leg {
     /// Tightest turn at the start, g tan φmax / V0², 1/m: the scale of κ0.
     pub kappa_ref: f64,
     pub follow_on_m: f64,
+    /// When the path starts, s (after holding orbits; 0 without).
+    pub t0_s: f64,
+    /// The initial curvature, when fixed (leaving holding orbits: theirs); else
+    /// the search's second parameter.
+    pub kappa0: Option<f64>,
 }
 
 /// The vehicle's numbers and the settings every leg shares.
@@ -240,6 +245,14 @@ impl Model {
     }
 
     /// The level-flight drag at airspeed `v`, height `z`.
+    /// Drag, N, in steady flight at airspeed `v`, height `z` and load factor `n_z`
+    /// (a level turn: n_z = 1 / cos φ).
+    pub fn turn_drag(&self, v: f64, z: f64, n_z: f64) -> (f64, f64) {
+        let qs = 0.5 * self.atmosphere.density(z) * v * v * self.v.wing_area_m2;
+        let cl = n_z * self.v.mass_kg * G / qs;
+        (qs * (self.v.cd0 + self.v.k_induced * cl * cl), cl)
+    }
+
     pub fn level_drag(&self, v: f64, z: f64) -> f64 {
         let qs = 0.5 * self.atmosphere.density(z) * v * v * self.v.wing_area_m2;
         let cl = self.v.mass_kg * G / qs;
@@ -389,6 +402,7 @@ impl Model {
         };
         let tau_f = leg.distance * clamp(x[0], TAU_F_RANGE.0, TAU_F_RANGE.1);
         let kappa0 = leg.kappa_ref * clamp(x[1], -KAPPA_RANGE, KAPPA_RANGE);
+        let kappa0 = leg.kappa0.unwrap_or(kappa0);
         let speed: Vec<f64> = x[2..2 + self.speed_params]
             .iter()
             .map(|&v| match self.law {
@@ -462,7 +476,7 @@ impl Model {
         let mut nodes = Vec::with_capacity(n);
         let mut nus = Vec::with_capacity(n);
         let mut trouble: f64 = 0.0;
-        let mut time = 0.0;
+        let mut time = leg.t0_s;
         let mut length = 0.0;
         let mut prev_rate = 0.0;
         let mut prev_speed = 0.0;
@@ -557,8 +571,8 @@ impl Model {
         let t_delta = self.v.t_delta_s;
         let ramp_s = (on - off).abs() / self.v.delta_t_rate_max_per_s;
         let mass = self.v.mass_kg;
-        let (mut va, mut nu, mut time, mut vdot) = (leg.airspeed0, leg.nu0, 0.0, 0.0);
-        let mut t_switch: Option<f64> = if tau_switch <= 0.0 { Some(0.0) } else { None };
+        let (mut va, mut nu, mut time, mut vdot) = (leg.airspeed0, leg.nu0, leg.t0_s, 0.0);
+        let mut t_switch: Option<f64> = if tau_switch <= 0.0 { Some(leg.t0_s) } else { None };
         let mut nodes = Vec::with_capacity(n);
         let mut trouble: f64 = 0.0;
         let (mut length, mut fuel) = (0.0, 0.0);

@@ -105,8 +105,40 @@ pub struct UavPlan {
     pub follow_on_speed_mps: f64,
     /// Length of the follow-on, m.
     pub follow_on_m: f64,
-    /// The N nodes, equally spaced in τ.
+    /// Its holding orbits before the planned path, if it holds: their samples are
+    /// the first `hold.samples` of `nodes`.
+    #[serde(default)]
+    pub hold: Option<HoldPlan>,
+    /// The holding orbits' samples (if any), then the N nodes of the path, equally
+    /// spaced in τ (τ counts from the path's start).
     pub nodes: Vec<Node>,
+}
+
+impl UavPlan {
+    /// The path's N nodes (after the holding orbits).
+    pub fn path_nodes(&self) -> &[Node] {
+        &self.nodes[self.hold.map_or(0, |h| h.samples)..]
+    }
+}
+
+/// Holding orbits a UAV flies before its planned path
+/// ([`crate::problem::Hold`]).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct HoldPlan {
+    /// Whole orbits.
+    pub orbits: usize,
+    /// Bank, deg (positive: a right turn, as φ).
+    pub bank_deg: f64,
+    /// Airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// One orbit, s.
+    pub period_s: f64,
+    /// When the path starts (the orbits end), s.
+    pub exit_s: f64,
+    /// Where, m.
+    pub exit_m: [f64; 3],
+    /// How many of the plan's nodes are the orbits' samples.
+    pub samples: usize,
 }
 
 /// A constraint the plan can violate.

@@ -26,8 +26,8 @@
 use crate::constraints::{Limits, Tally, Who};
 use crate::dynamics::{Flown, Leg, Model};
 use crate::error::PlanError;
-use crate::plan::{Constraint, LeastSeparation, PhaseStats, Plan, SolverStats, UavPlan};
-use crate::problem::{Arrival, Cost, LandingOrder, Problem};
+use crate::plan::{Constraint, HoldPlan, LeastSeparation, Node, PhaseStats, Plan, SolverStats, UavPlan};
+use crate::problem::{Arrival, Cost, Hold, LandingOrder, Problem};
 use crate::search::{self, Score, SearchSettings};
 use crate::separation::{SeparationCheck, Track};
 use shipland_aircraft::aero::G;
@@ -59,6 +59,27 @@ pub(crate) struct Planner<'p> {
     separation_exact: SeparationCheck,
     /// Turn estimates per UAV: (time to go [s], signed heading change to the line of sight [rad]).
     estimates: Vec<(f64, f64, f64)>,
+    /// Each UAV's holding orbits, if it holds: what the plan reports, and their samples.
+    holds: Vec<Option<(HoldPlan, Vec<Node>)>>,
+}
+
+/// The estimated time to go of `leg` (straight line plus the two turns at the
+/// tightest radius, at the start airspeed), the signed heading change to the line
+/// of sight, and that path's length.
+fn estimate_of(leg: &Leg) -> (f64, f64, f64) {
+    let d = [
+        leg.end[0] - leg.start[0],
+        leg.end[1] - leg.start[1],
+        leg.end[2] - leg.start[2],
+    ];
+    let los = math::atan2(d[1], d[0]);
+    let chi0 = math::atan2(leg.tangent0[1], leg.tangent0[0]);
+    let chif = math::atan2(leg.tangent_f[1], leg.tangent_f[0]);
+    let turn0 = math::wrap_pi(los - chi0);
+    let turnf = math::wrap_pi(chif - los);
+    let radius = 1.0 / leg.kappa_ref;
+    let path_estimate = leg.distance + radius * (turn0.abs() + turnf.abs());
+    (path_estimate / leg.airspeed0, turn0, path_estimate)
 }
 
 impl<'p> Planner<'p> {
@@ -103,16 +124,7 @@ impl<'p> Planner<'p> {
             let kappa_ref = G * math::tan(v.phi_max_deg.to_radians()) / (u.airspeed_mps * u.airspeed_mps);
             let drag = model.level_drag(u.airspeed_mps, u.position_m[2]);
             let nu0 = math::sqrt((drag / v.thrust_max_n).clamp(0.0, 1.0));
-            // Time to go: straight line plus the two turns at the tightest radius.
-            let los = math::atan2(d[1], d[0]);
-            let chi0 = math::atan2(tangent0[1], tangent0[0]);
-            let chif = math::atan2(tangent_f[1], tangent_f[0]);
-            let turn0 = math::wrap_pi(los - chi0);
-            let turnf = math::wrap_pi(chif - los);
-            let radius = 1.0 / kappa_ref;
-            let path_estimate = distance + radius * (turn0.abs() + turnf.abs());
-            estimates.push((path_estimate / u.airspeed_mps, turn0, path_estimate));
-            legs.push(Leg {
+            let leg = Leg {
                 name: u.name.clone(),
                 start: u.position_m,
                 tangent0,
@@ -131,7 +143,11 @@ impl<'p> Planner<'p> {
                 distance,
                 kappa_ref,
                 follow_on_m,
-            });
+                t0_s: 0.0,
+                kappa0: None,
+            };
+            estimates.push(estimate_of(&leg));
+            legs.push(leg);
         }
         let order = match &problem.schedule.order {
             LandingOrder::Given(names) => names
@@ -174,10 +190,135 @@ impl<'p> Planner<'p> {
             problem,
             model,
             legs,
+            holds: vec![None; legs.len()],
             order,
             limits,
             estimates,
         })
+    }
+
+    /// `orbits` holding orbits of UAV `i` where it starts (`spec`'s bank, its start
+    /// airspeed, turning away from the other UAVs' starts): what the plan reports,
+    /// their samples (every 10° of heading), and the leg it then flies.
+    fn hold_for(&self, i: usize, orbits: usize, spec: &Hold) -> (HoldPlan, Vec<Node>, Leg) {
+        let u = &self.problem.uavs[i];
+        let leg = &self.legs[i];
+        let w = self.problem.wind_mps;
+        let va = u.airspeed_mps;
+        let z = u.position_m[2];
+        // Away from the others: the side their starts are not on, on the average.
+        let side: f64 = self
+            .problem
+            .uavs
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, o)| {
+                (0..3)
+                    .map(|c| (o.position_m[c] - u.position_m[c]) * leg.left0[c])
+                    .sum::<f64>()
+            })
+            .sum();
+        // +1 turning left (μ increasing; φ negative, the left wing down).
+        let s = if side < 0.0 { 1.0 } else { -1.0 };
+        let phi = spec.bank_deg.to_radians();
+        let omega = G * math::tan(phi) / va;
+        let period = 2.0 * core::f64::consts::PI / omega;
+        let n_z = 1.0 / math::cos(phi);
+        let (drag, cl) = self.model.turn_drag(va, z, n_z);
+        let v = &self.problem.vehicle;
+        let delta_t = math::sqrt((drag / v.thrust_max_n).clamp(0.0, 1.0));
+        let mu0 = u.mu_deg.to_radians();
+        let (s0, c0) = math::sin_cos(mu0);
+        let r = va / (s * omega);
+        let at = |t: f64| {
+            let mu = mu0 + s * omega * t;
+            let (sm, cm) = math::sin_cos(mu);
+            let p = [
+                u.position_m[0] + r * (sm - s0) + w[0] * t,
+                u.position_m[1] - r * (cm - c0) + w[1] * t,
+                u.position_m[2] + w[2] * t,
+            ];
+            let vg = [va * cm + w[0], va * sm + w[1], w[2]];
+            (p, vg, mu)
+        };
+        const PER_ORBIT: usize = 36;
+        let count = PER_ORBIT * orbits;
+        let nodes: Vec<Node> = (0..=count)
+            .map(|j| {
+                let t = period * j as f64 / PER_ORBIT as f64;
+                let (p, vg, mu) = at(t);
+                Node {
+                    tau_m: 0.0,
+                    time_s: t,
+                    position_m: p,
+                    velocity_mps: vg,
+                    airspeed_mps: va,
+                    airspeed_rate_mps2: 0.0,
+                    gamma_rad: 0.0,
+                    mu_rad: math::wrap_pi(mu),
+                    phi_rad: -s * phi,
+                    n_z,
+                    n_x: 0.0,
+                    thrust_n: drag,
+                    delta_t,
+                    lift_coefficient: cl,
+                }
+            })
+            .collect();
+        let exit_s = period * orbits as f64;
+        let (p, vg, _) = at(exit_s);
+        let h = math::hypot(vg[0], vg[1]);
+        // The ground track's curvature as the orbits leave it (positive left).
+        let accel = [-s * omega * va * s0, s * omega * va * c0];
+        let speed = math::sqrt(vg[0] * vg[0] + vg[1] * vg[1] + vg[2] * vg[2]);
+        let kappa = (vg[0] * accel[1] - vg[1] * accel[0]) / (speed * speed * speed);
+        let d = [leg.end[0] - p[0], leg.end[1] - p[1], leg.end[2] - p[2]];
+        let held = Leg {
+            start: p,
+            tangent0: unit(vg),
+            left0: [-vg[1] / h, vg[0] / h, 0.0],
+            airspeed0: va,
+            nu0: delta_t,
+            distance: math::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).max(1.0),
+            t0_s: exit_s,
+            kappa0: Some(kappa),
+            ..leg.clone()
+        };
+        let plan = HoldPlan {
+            orbits,
+            bank_deg: (-s * phi).to_degrees(),
+            airspeed_mps: va,
+            period_s: period,
+            exit_s,
+            exit_m: p,
+            samples: nodes.len(),
+        };
+        (plan, nodes, held)
+    }
+
+    /// Holds UAV `i` (landing position `k` ≥ 1, slot `slot`) if its slot is far
+    /// enough after its direct flight ([`Hold`]): the first UAV's planned flight
+    /// `first_s` scaled by the ratio of the two legs' estimated times to go.
+    fn decide_hold(&mut self, i: usize, slot: f64, first_s: f64) {
+        let Some(spec) = self.problem.schedule.hold else { return };
+        let est_first = self.estimates[self.order[0]].0;
+        if est_first <= 0.0 {
+            return;
+        }
+        let mut chosen = None;
+        for n in 1..=spec.max_orbits {
+            let (plan, nodes, leg) = self.hold_for(i, n, &spec);
+            let direct = first_s * estimate_of(&leg).0 / est_first;
+            if plan.exit_s + direct + spec.slack_s <= slot {
+                chosen = Some((plan, nodes, leg));
+            }
+        }
+        if let Some((plan, nodes, leg)) = chosen {
+            self.estimates[i] = estimate_of(&leg);
+            self.legs[i] = leg;
+            self.holds[i] = Some((plan, nodes));
+        }
     }
 
     fn settings(&self, budget: usize, stop_when_feasible: bool) -> SearchSettings {
@@ -208,7 +349,7 @@ impl<'p> Planner<'p> {
         let mut tau = 1.05 * path_estimate / leg.distance;
         if let Some(t) = target_s {
             let mean_speed = 0.5 * (leg.airspeed0 + leg.airspeed_f);
-            tau = tau.max(t * mean_speed / leg.distance);
+            tau = tau.max((t - leg.t0_s) * mean_speed / leg.distance);
         }
         let kappa = 0.5 * turn0.signum() * (turn0.abs() / core::f64::consts::FRAC_PI_2).min(1.0);
         let third = match self.model.law {
@@ -310,7 +451,12 @@ impl<'p> Planner<'p> {
         let tracks: Vec<Option<Track<'_>>> = flown
             .iter()
             .enumerate()
-            .map(|(i, f)| f.map(|f| Track::new(&f.samples, self.legs[i].tangent_f, self.legs[i].follow_on_m)))
+            .map(|(i, f)| {
+                f.map(|f| {
+                    let prefix = self.holds[i].as_ref().map_or(&[][..], |(_, n)| &n[..]);
+                    Track::new(prefix, &f.samples, self.legs[i].tangent_f, self.legs[i].follow_on_m)
+                })
+            })
             .collect();
         for a in 0..tracks.len() {
             for b in a + 1..tracks.len() {
@@ -348,7 +494,7 @@ impl<'p> Planner<'p> {
     }
 
     /// Runs the whole search; see the module doc.
-    pub fn solve(&self) -> Plan {
+    pub fn solve(&mut self) -> Plan {
         let m = self.legs.len();
         let p = self.model.parameters_per_uav();
         let eps = self.problem.solver.epsilon;
@@ -356,13 +502,17 @@ impl<'p> Planner<'p> {
         let mut xs: Vec<Vec<f64>> = vec![Vec::new(); m];
         let mut fixed: Vec<Option<Flown>> = vec![None; m];
         let mut first_arrival = None;
-        for (k, &i) in self.order.iter().enumerate() {
+        let order = self.order.clone();
+        for (k, &i) in order.iter().enumerate() {
             let target = match (k, self.problem.schedule.first_arrival_s, first_arrival) {
                 (0, Some(t), _) => Some(t),
                 (0, None, _) => None,
                 (_, _, Some(first)) => Some(self.slot_s(k, first)),
                 (_, _, None) => None,
             };
+            if let (true, Some(slot), Some(first)) = (k > 0, target, first_arrival) {
+                self.decide_hold(i, slot, first);
+            }
             let x0 = self.start_point(i, target);
             let mut objective = |x: &[f64]| {
                 let f = self.fly(i, x);
@@ -495,7 +645,12 @@ impl<'p> Planner<'p> {
                     follow_on_direction: self.legs[i].tangent_f,
                     follow_on_speed_mps: math::sqrt(last.velocity_mps.iter().map(|v| v * v).sum()),
                     follow_on_m: self.legs[i].follow_on_m,
-                    nodes: f.nodes().copied().collect(),
+                    hold: self.holds[i].as_ref().map(|(h, _)| *h),
+                    nodes: self.holds[i]
+                        .iter()
+                        .flat_map(|(_, n)| n.iter().copied())
+                        .chain(f.nodes().copied())
+                        .collect(),
                 }
             })
             .collect();

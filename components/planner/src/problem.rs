@@ -165,6 +165,32 @@ pub struct Schedule {
     /// How far an arrival may be from its slot before it counts as violated, s.
     #[serde(default = "default_slot_tolerance_s")]
     pub tolerance_s: f64,
+    /// Holding orbits for a UAV whose slot is far later than it could arrive
+    /// ([`Hold`]); none if absent (the plan's path then absorbs every wait).
+    #[serde(default)]
+    pub hold: Option<Hold>,
+}
+
+/// Holding orbits: a UAV whose slot is later than it could arrive flies whole
+/// orbits at constant bank and airspeed where it starts (circles in the air mass,
+/// so they drift with the wind of the problem's frame), turning away from the
+/// others, then its planned path from where the orbits leave it.
+///
+/// The number of orbits of UAV k (after the first in landing order) is the largest
+/// n ≤ `max_orbits` with n·T_o + t_k(n) + `slack_s` ≤ its slot, where T_o = 2π V /
+/// (g tan φ) is one orbit and t_k(n) its direct flight from where n orbits leave
+/// it, estimated as the first UAV's planned flight scaled by the ratio of the two
+/// legs' estimated times to go (straight line plus the turns at the tightest
+/// radius). The plan's path then absorbs the rest of the wait.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Hold {
+    /// Bank of the orbits, deg (below the vehicle's φmax).
+    pub bank_deg: f64,
+    /// Wait the plan's path keeps to absorb after the orbits, at least, s.
+    pub slack_s: f64,
+    /// Most orbits of one UAV.
+    pub max_orbits: usize,
 }
 
 fn default_slot_tolerance_s() -> f64 {
@@ -389,20 +415,22 @@ impl VehicleDefinition {
 /// Replaces a `vehicle: Definition(file: …)` of problem text by the vehicle it
 /// names, inline, keeping the text's line count (messages keep their lines).
 /// `read` reads a path relative to the problem file.
-fn resolve_vehicle(
+pub fn resolve_vehicle(
     text: &str,
     file: &str,
     read: &mut dyn FnMut(&str) -> Result<String, String>,
 ) -> Result<String, PlanError> {
-    let Ok(split) = shipland_framework::graph::params::split(text) else {
-        return Ok(text.to_string()); // the parse below reports it
-    };
-    let Some(entry) = split.entries.iter().find(|e| e.key == "vehicle") else {
+    // Found without parsing the rest (a syntax error later in the file is then
+    // reported at its own place).
+    let Some((value_start, value)) = definition_in(text) else {
         return Ok(text.to_string());
     };
-    if !entry.value.trim_start().starts_with("Definition") {
-        return Ok(text.to_string());
-    }
+    let entry = shipland_framework::graph::params::Entry {
+        key: "vehicle",
+        key_start: value_start,
+        value,
+        value_start,
+    };
     let (line, column) = {
         let before = &text[..entry.value_start];
         (
@@ -433,6 +461,78 @@ fn resolve_vehicle(
         "\n".repeat(lines),
         &text[end..]
     ))
+}
+
+/// Where `vehicle: Definition( … )` is in problem text: the byte offset of
+/// `Definition` and the value up to its closing bracket (strings and `//`
+/// comments skipped).
+fn definition_in(text: &str) -> Option<(usize, &str)> {
+    let b = text.as_bytes();
+    let mut i = 0;
+    let mut depth = 0usize;
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'"' => {
+                i += 1;
+                while i < b.len() && b[i] != b'"' {
+                    i += if b[i] == b'\\' { 2 } else { 1 };
+                }
+            }
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            // A key of the top-level struct.
+            b'v' if depth == 1 && text[i..].starts_with("vehicle") && (i == 0 || !is_ident(b[i - 1])) => {
+                let rest = text[i + "vehicle".len()..].trim_start();
+                let rest = rest.strip_prefix(':')?.trim_start();
+                if !rest.starts_with("Definition") {
+                    return None;
+                }
+                let start = text.len() - rest.len();
+                let open = start + rest.find('(')?;
+                let mut d = 0usize;
+                let mut j = open;
+                while j < b.len() {
+                    match b[j] {
+                        b'"' => {
+                            j += 1;
+                            while j < b.len() && b[j] != b'"' {
+                                j += if b[j] == b'\\' { 2 } else { 1 };
+                            }
+                        }
+                        b'/' if b.get(j + 1) == Some(&b'/') => {
+                            while j < b.len() && b[j] != b'\n' {
+                                j += 1;
+                            }
+                            continue;
+                        }
+                        b'(' => d += 1,
+                        b')' => {
+                            d -= 1;
+                            if d == 0 {
+                                return Some((start, &text[start..=j]));
+                            }
+                        }
+                        _ => {}
+                    }
+                    j += 1;
+                }
+                return None;
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+fn is_ident(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
 }
 
 impl Problem {
@@ -635,6 +735,26 @@ impl Problem {
                 if !(*exempt_radius_m >= 0.0) {
                     return bad("arrival.exempt_radius_m", format!("{exempt_radius_m} must be ≥ 0"));
                 }
+            }
+        }
+        if let Some(h) = &self.schedule.hold {
+            if !(h.bank_deg > 0.0 && h.bank_deg < v.phi_max_deg) {
+                return bad(
+                    "schedule.hold.bank_deg",
+                    format!(
+                        "{} must be within (0, {}) (the vehicle's φmax)",
+                        h.bank_deg, v.phi_max_deg
+                    ),
+                );
+            }
+            if !(h.slack_s >= 0.0 && h.slack_s.is_finite()) {
+                return bad("schedule.hold.slack_s", format!("{} must be ≥ 0", h.slack_s));
+            }
+            if h.max_orbits > 20 {
+                return bad(
+                    "schedule.hold.max_orbits",
+                    format!("{} must be at most 20", h.max_orbits),
+                );
             }
         }
         if !(self.schedule.interval_s >= 0.0 && self.schedule.interval_s.is_finite()) {

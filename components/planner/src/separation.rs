@@ -21,6 +21,8 @@ type V3 = [f64; 3];
 /// One UAV's motion in time.
 #[derive(Clone, Debug)]
 pub(crate) struct Track<'a> {
+    /// Holding orbits before the path (empty: none).
+    prefix: &'a [Node],
     nodes: &'a [Node],
     follow_dir: V3,
     follow_speed: f64,
@@ -32,18 +34,20 @@ pub(crate) struct Track<'a> {
 }
 
 impl<'a> Track<'a> {
-    pub fn new(nodes: &'a [Node], follow_dir: V3, follow_m: f64) -> Self {
+    pub fn new(prefix: &'a [Node], nodes: &'a [Node], follow_dir: V3, follow_m: f64) -> Self {
         let last = nodes[nodes.len() - 1];
         let vg = math::sqrt(last.velocity_mps.iter().map(|v| v * v).sum());
         let follow_s = if vg > 0.0 { follow_m / vg } else { 0.0 };
         Self {
+            prefix,
             nodes,
             follow_dir,
             follow_speed: vg,
             end_s: last.time_s + follow_s,
             max_speed: 1.1
-                * nodes
+                * prefix
                     .iter()
+                    .chain(nodes)
                     .map(|n| math::sqrt(n.velocity_mps.iter().map(|v| v * v).sum()))
                     .fold(vg, f64::max),
         }
@@ -53,7 +57,15 @@ impl<'a> Track<'a> {
     pub fn held(&self, t: f64) -> V3 {
         let n = self.nodes;
         let last = &n[n.len() - 1];
-        if t <= 0.0 {
+        if t < n[0].time_s && self.prefix.len() > 1 {
+            let h = self.prefix;
+            if t <= h[0].time_s {
+                return h[0].position_m;
+            }
+            let j = h.partition_point(|x| x.time_s < t).clamp(1, h.len() - 1);
+            return hermite(&h[j - 1], &h[j], t);
+        }
+        if t <= n[0].time_s {
             return n[0].position_m;
         }
         if t > last.time_s {

@@ -192,6 +192,33 @@ fn five_uav_formation() {
     let p = common::formation_5();
     let plan = assert_holds(&p, "5 UAVs");
     assert_eq!(plan.landing_order.len(), 5);
+    // The last two in landing order wait 90 and 120 s for their slots: they hold
+    // (one orbit each), turning away from the others; the first three do not.
+    let held: Vec<(&str, usize, f64)> = plan
+        .uavs
+        .iter()
+        .filter_map(|u| u.hold.map(|h| (u.name.as_str(), h.orbits, h.bank_deg)))
+        .collect();
+    eprintln!("holds: {held:?}");
+    for name in &plan.landing_order[..3] {
+        assert!(held.iter().all(|h| h.0 != name), "{name} holds: {held:?}");
+    }
+    for name in &plan.landing_order[3..] {
+        let h = held
+            .iter()
+            .find(|h| h.0 == name)
+            .unwrap_or_else(|| panic!("{name} does not hold"));
+        assert!(h.1 >= 1, "{h:?}");
+        // uav4 is the leftmost of the formation (north, +y), uav5 the rightmost:
+        // each turns outward (a left turn banks left, φ < 0).
+        let start = p.uavs.iter().find(|u| &u.name == name).unwrap();
+        assert_eq!(h.2 < 0.0, start.position_m[1] > 0.0, "{h:?}");
+    }
+    // Without `hold` the paths absorb every wait, as before.
+    let mut q = p.clone();
+    q.schedule.hold = None;
+    let plan = assert_holds(&q, "5 UAVs, no holds");
+    assert!(plan.uavs.iter().all(|u| u.hold.is_none()));
 }
 
 /// The paper's fig. 2: three UAVs reach one point from three directions at one

@@ -13,7 +13,7 @@
 
 #![allow(dead_code, reason = "each test file uses part of the checker")]
 
-use shipland_planner::plan::SpeedProfile;
+use shipland_planner::plan::{HoldPlan, SpeedProfile};
 use shipland_planner::{Arrival, Plan, Problem, UavPlan};
 
 pub const G: f64 = 9.80665;
@@ -75,7 +75,9 @@ fn ground_speed(t: [f64; 3], va: f64, w: [f64; 3]) -> f64 {
 pub fn sample(problem: &Problem, u: &UavPlan) -> Vec<Sample> {
     let v = &problem.vehicle;
     let w = problem.wind_mps;
-    let n = 10 * (u.nodes.len() - 1);
+    let n = 10 * (u.path_nodes().len() - 1);
+    // After holding orbits the path starts when they end.
+    let t0 = u.hold.map_or(0.0, |h| h.exit_s);
     let tau_f = u.tau_f_m;
     let path = |tau: f64| -> ([f64; 3], [f64; 3], [f64; 3]) {
         let e: Vec<[f64; 3]> = u.path_coefficients.iter().map(|a| eq2(a, tau)).collect();
@@ -93,7 +95,7 @@ pub fn sample(problem: &Problem, u: &UavPlan) -> Vec<Sample> {
     let mut shaft = Vec::with_capacity(n + 1);
     match &u.speed {
         SpeedProfile::Polynomial { coefficients } => {
-            let mut t = 0.0;
+            let mut t = t0;
             let mut prev = 0.0;
             for j in 0..=n {
                 let tau = tau_f * j as f64 / n as f64;
@@ -135,7 +137,7 @@ pub fn sample(problem: &Problem, u: &UavPlan) -> Vec<Sample> {
                 0.0,
                 problem.uavs.iter().find(|x| x.name == u.name).unwrap().airspeed_mps,
                 *initial_shaft_fraction,
-                0.0,
+                t0,
             );
             let mut t_switch: Option<f64> = None;
             let throttle = |t: f64, ts: Option<f64>| match ts {
@@ -275,6 +277,46 @@ pub fn sample(problem: &Problem, u: &UavPlan) -> Vec<Sample> {
     out
 }
 
+/// Holding orbits integrated on their own (RK4 in time, 0.01 s, recorded every
+/// 0.1 s and at the end) from the UAV's start, at the hold's bank and airspeed in
+/// the problem's wind: ṗ = V (cos μ, sin μ, 0) + w, μ̇ = −g tan φ / V.
+pub fn hold_samples(problem: &Problem, u: &UavPlan, h: &HoldPlan) -> Vec<Sample> {
+    let start = problem.uavs.iter().find(|x| x.name == u.name).unwrap();
+    let w = problem.wind_mps;
+    let (va, phi) = (h.airspeed_mps, h.bank_deg.to_radians());
+    let mudot = -G * phi.tan() / va;
+    let (mut p, mut mu) = (start.position_m, start.mu_deg.to_radians());
+    let f = |mu: f64| [va * mu.cos() + w[0], va * mu.sin() + w[1], w[2]];
+    let dt = 0.01;
+    let steps = (h.exit_s / dt).round() as usize;
+    let mut out = Vec::new();
+    for k in 0..=steps {
+        let t = if k == steps { h.exit_s } else { k as f64 * dt };
+        if k % 10 == 0 || k == steps {
+            out.push(Sample {
+                t,
+                p,
+                vg: f(mu),
+                airspeed: va,
+                mu,
+                phi,
+                n_z: 1.0 / phi.cos(),
+                ..Default::default()
+            });
+        }
+        let step = if k + 1 == steps { h.exit_s - t } else { dt };
+        if k < steps {
+            // μ is linear in t: RK4 on p with μ at the stage times.
+            let (k1, k2, k4) = (f(mu), f(mu + 0.5 * step * mudot), f(mu + step * mudot));
+            for c in 0..3 {
+                p[c] += step / 6.0 * (k1[c] + 4.0 * k2[c] + k4[c]);
+            }
+            mu += step * mudot;
+        }
+    }
+    out
+}
+
 /// What the check found wrong (empty: the plan holds).
 pub fn check(problem: &Problem, plan: &Plan) -> Vec<String> {
     let v = &problem.vehicle;
@@ -290,8 +332,71 @@ pub fn check(problem: &Problem, plan: &Plan) -> Vec<String> {
     };
     let mut tracks = Vec::new();
     for u in &plan.uavs {
-        let s = sample(problem, u);
+        let mut s = sample(problem, u);
         let nm = u.name.as_str();
+        // Holding orbits: within the limits, the plan's samples of them on the
+        // orbit integrated here, the path starting where they end.
+        let held = u.hold.map(|h| (h, hold_samples(problem, u, &h)));
+        if let Some((h, hs)) = &held {
+            let x = hs[0];
+            within(
+                &mut bad,
+                "hold bank [deg]",
+                nm,
+                0.0,
+                h.bank_deg.abs(),
+                0.0,
+                v.phi_max_deg,
+            );
+            within(&mut bad, "hold n_z", nm, 0.0, x.n_z, v.n_z_min, v.n_z_max);
+            within(
+                &mut bad,
+                "hold airspeed",
+                nm,
+                0.0,
+                h.airspeed_mps,
+                v.airspeed_min_mps,
+                v.airspeed_max_mps,
+            );
+            let qs = 0.5 * density(x.p[2]) * h.airspeed_mps * h.airspeed_mps * v.wing_area_m2;
+            let cl = x.n_z * v.mass_kg * G / qs;
+            within(&mut bad, "hold C_L", nm, 0.0, cl, 0.0, v.cl_max);
+            within(
+                &mut bad,
+                "hold thrust",
+                nm,
+                0.0,
+                qs * (v.cd0 + v.k_induced * cl * cl),
+                0.0,
+                v.thrust_max_n,
+            );
+            for node in &u.nodes[..h.samples] {
+                let j = hs.partition_point(|y| y.t < node.time_s - 1e-9).min(hs.len() - 1);
+                let y = if (hs[j].t - node.time_s).abs() < 1e-9 {
+                    Some(hs[j])
+                } else {
+                    None
+                };
+                if let Some(y) = y {
+                    let e = norm([
+                        node.position_m[0] - y.p[0],
+                        node.position_m[1] - y.p[1],
+                        node.position_m[2] - y.p[2],
+                    ]);
+                    if e > 0.01 {
+                        bad.push(format!(
+                            "{nm}: the hold's node at {:.2} s is {e:.3} m off its orbit",
+                            node.time_s
+                        ));
+                    }
+                }
+            }
+            let end = hs[hs.len() - 1];
+            let e = norm([end.p[0] - h.exit_m[0], end.p[1] - h.exit_m[1], end.p[2] - h.exit_m[2]]);
+            if e > 0.01 || (end.t - h.exit_s).abs() > 1e-9 {
+                bad.push(format!("{nm}: the orbits end {e:.3} m from where the plan says"));
+            }
+        }
         // Skip the first and last sample for the differentiated quantities (one-sided there).
         for x in &s[1..s.len() - 1] {
             within(&mut bad, "n_z", nm, x.t, x.n_z, v.n_z_min, v.n_z_max);
@@ -378,8 +483,12 @@ pub fn check(problem: &Problem, plan: &Plan) -> Vec<String> {
                 v.delta_t_rate_max_per_s,
             );
         }
-        // Boundary conditions: the start, and the arrival at the point along its direction.
-        let start = problem.uavs.iter().find(|x| x.name == u.name).unwrap();
+        // Boundary conditions: the start (where the holding orbits end, if any), and
+        // the arrival at the point along its direction.
+        let mut start = problem.uavs.iter().find(|x| x.name == u.name).unwrap().clone();
+        if let Some((_, hs)) = &held {
+            start.position_m = hs[hs.len() - 1].p;
+        }
         let first = s[0];
         let last = s[s.len() - 1];
         let d0 = norm([
@@ -428,6 +537,10 @@ pub fn check(problem: &Problem, plan: &Plan) -> Vec<String> {
             Arrival::Glideslope { length_m, .. } => *length_m,
             Arrival::Coordinated { .. } => 0.0,
         };
+        if let Some((_, hs)) = held {
+            // The orbits before the path, for the separation.
+            s = hs[..hs.len() - 1].iter().copied().chain(s).collect();
+        }
         tracks.push((u.name.clone(), s, dir, follow));
     }
     // Slots: consecutive arrivals in landing order Δ apart.
