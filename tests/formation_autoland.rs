@@ -53,6 +53,25 @@ fn every_uav_of_a_calm_formation_lands_in_its_slot() {
             "{graph}: least separation {least} m ({})",
             r["sep"]["least_pair"]
         );
+        // Who holds: in the 5-UAV formation the last in landing order (120 s after
+        // the first) flies a holding orbit before its path, and still meets its slot
+        // (above); in the 3-UAV one nobody waits long enough to.
+        let order: Vec<String> = r["planner"]["landing_order"]
+            .as_str()
+            .unwrap()
+            .split(", ")
+            .map(str::to_string)
+            .collect();
+        for (i, name) in order.iter().enumerate() {
+            let orbits = result_num(&r, "planner", &format!("{name}.hold_orbits"));
+            let want = if n == 5 && i == 4 { 1.0 } else { 0.0 };
+            assert_eq!(
+                orbits,
+                want,
+                "{graph}: {name}, landing {}th, holds {orbits} orbits",
+                i + 1
+            );
+        }
     }
 }
 

@@ -125,7 +125,7 @@ impl UavPlan {
 /// ([`crate::problem::Hold`]).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct HoldPlan {
-    /// Whole orbits.
+    /// Whole orbits flown.
     pub orbits: usize,
     /// Bank, deg (positive: a right turn, as φ).
     pub bank_deg: f64,

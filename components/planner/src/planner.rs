@@ -190,17 +190,18 @@ impl<'p> Planner<'p> {
             problem,
             model,
             legs,
-            holds: vec![None; legs.len()],
+            holds: vec![None; problem.uavs.len()],
             order,
             limits,
             estimates,
         })
     }
 
-    /// `orbits` holding orbits of UAV `i` where it starts (`spec`'s bank, its start
-    /// airspeed, turning away from the other UAVs' starts): what the plan reports,
-    /// their samples (every 10° of heading), and the leg it then flies.
-    fn hold_for(&self, i: usize, orbits: usize, spec: &Hold) -> (HoldPlan, Vec<Node>, Leg) {
+    /// Holding orbits of UAV `i` for `duration_s` where it starts (`spec`'s bank,
+    /// its start airspeed, turning away from the other UAVs' starts): what the plan
+    /// reports, their samples (every 10° of heading, and the end), and the leg it
+    /// then flies.
+    fn hold_for(&self, i: usize, duration_s: f64, spec: &Hold) -> (HoldPlan, Vec<Node>, Leg) {
         let u = &self.problem.uavs[i];
         let leg = &self.legs[i];
         let w = self.problem.wind_mps;
@@ -242,11 +243,12 @@ impl<'p> Planner<'p> {
             let vg = [va * cm + w[0], va * sm + w[1], w[2]];
             (p, vg, mu)
         };
-        const PER_ORBIT: usize = 36;
-        let count = PER_ORBIT * orbits;
+        const PER_ORBIT: f64 = 36.0;
+        let dt = period / PER_ORBIT;
+        let count = (duration_s / dt).ceil() as usize;
         let nodes: Vec<Node> = (0..=count)
             .map(|j| {
-                let t = period * j as f64 / PER_ORBIT as f64;
+                let t = (j as f64 * dt).min(duration_s);
                 let (p, vg, mu) = at(t);
                 Node {
                     tau_m: 0.0,
@@ -266,11 +268,12 @@ impl<'p> Planner<'p> {
                 }
             })
             .collect();
-        let exit_s = period * orbits as f64;
-        let (p, vg, _) = at(exit_s);
+        let exit_s = duration_s;
+        let (p, vg, mu_exit) = at(exit_s);
         let h = math::hypot(vg[0], vg[1]);
         // The ground track's curvature as the orbits leave it (positive left).
-        let accel = [-s * omega * va * s0, s * omega * va * c0];
+        let (se, ce) = math::sin_cos(mu_exit);
+        let accel = [-s * omega * va * se, s * omega * va * ce];
         let speed = math::sqrt(vg[0] * vg[0] + vg[1] * vg[1] + vg[2] * vg[2]);
         let kappa = (vg[0] * accel[1] - vg[1] * accel[0]) / (speed * speed * speed);
         let d = [leg.end[0] - p[0], leg.end[1] - p[1], leg.end[2] - p[2]];
@@ -286,7 +289,7 @@ impl<'p> Planner<'p> {
             ..leg.clone()
         };
         let plan = HoldPlan {
-            orbits,
+            orbits: (exit_s / period).round() as usize,
             bank_deg: (-s * phi).to_degrees(),
             airspeed_mps: va,
             period_s: period,
@@ -298,26 +301,29 @@ impl<'p> Planner<'p> {
     }
 
     /// Holds UAV `i` (landing position `k` ≥ 1, slot `slot`) if its slot is far
-    /// enough after its direct flight ([`Hold`]): the first UAV's planned flight
-    /// `first_s` scaled by the ratio of the two legs' estimated times to go.
+    /// enough after its direct flight ([`Hold`]): the most whole orbits (at most
+    /// `max_orbits`) after which its direct flight, the first UAV's planned flight
+    /// `first_s` scaled by the ratio of the two legs' estimated times to go, and
+    /// the slack still reach the slot. Whole orbits leave it on its heading at the
+    /// start: its path then starts as the direct one would, from further back.
     fn decide_hold(&mut self, i: usize, slot: f64, first_s: f64) {
         let Some(spec) = self.problem.schedule.hold else { return };
         let est_first = self.estimates[self.order[0]].0;
         if est_first <= 0.0 {
             return;
         }
-        let mut chosen = None;
-        for n in 1..=spec.max_orbits {
-            let (plan, nodes, leg) = self.hold_for(i, n, &spec);
+        let va = self.problem.uavs[i].airspeed_mps;
+        let period = 2.0 * core::f64::consts::PI * va / (G * math::tan(spec.bank_deg.to_radians()));
+        for n in (1..=spec.max_orbits).rev() {
+            let t = n as f64 * period;
+            let (plan, nodes, leg) = self.hold_for(i, t, &spec);
             let direct = first_s * estimate_of(&leg).0 / est_first;
-            if plan.exit_s + direct + spec.slack_s <= slot {
-                chosen = Some((plan, nodes, leg));
+            if t + direct + spec.slack_s <= slot {
+                self.estimates[i] = estimate_of(&leg);
+                self.legs[i] = leg;
+                self.holds[i] = Some((plan, nodes));
+                return;
             }
-        }
-        if let Some((plan, nodes, leg)) = chosen {
-            self.estimates[i] = estimate_of(&leg);
-            self.legs[i] = leg;
-            self.holds[i] = Some((plan, nodes));
         }
     }
 

@@ -174,14 +174,17 @@ pub struct Schedule {
 /// Holding orbits: a UAV whose slot is later than it could arrive flies whole
 /// orbits at constant bank and airspeed where it starts (circles in the air mass,
 /// so they drift with the wind of the problem's frame), turning away from the
-/// others, then its planned path from where the orbits leave it.
+/// others, then its planned path from where the orbits leave it, on its heading
+/// at the start.
 ///
 /// The number of orbits of UAV k (after the first in landing order) is the largest
 /// n ≤ `max_orbits` with n·T_o + t_k(n) + `slack_s` ≤ its slot, where T_o = 2π V /
 /// (g tan φ) is one orbit and t_k(n) its direct flight from where n orbits leave
 /// it, estimated as the first UAV's planned flight scaled by the ratio of the two
 /// legs' estimated times to go (straight line plus the turns at the tightest
-/// radius). The plan's path then absorbs the rest of the wait.
+/// radius). The plan's path then absorbs the rest of the wait. (Leaving after a
+/// fraction of an orbit, on another heading, was tried: the path from there, its
+/// initial curvature the orbit's, was then often infeasible.)
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Hold {
@@ -189,7 +192,7 @@ pub struct Hold {
     pub bank_deg: f64,
     /// Wait the plan's path keeps to absorb after the orbits, at least, s.
     pub slack_s: f64,
-    /// Most orbits of one UAV.
+    /// Most orbits of one hold.
     pub max_orbits: usize,
 }
 

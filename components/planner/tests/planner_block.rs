@@ -16,7 +16,10 @@ fn registry() -> Registry {
 
 /// The shipped 3-UAV problem, with `edit` applied, in a scratch file.
 fn problem_file(name: &str, edit: &dyn Fn(String) -> String) -> std::path::PathBuf {
-    let text = include_str!("../../../models/planning/formation_3uav_problem.ron").to_string();
+    // The vehicle file it names, where the copy can find it.
+    let vehicle = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/vehicles/silver_fox.ron");
+    let text = include_str!("../../../models/planning/formation_3uav_problem.ron")
+        .replace("\"../vehicles/silver_fox.ron\"", &format!("{vehicle:?}"));
     let dir = std::env::temp_dir().join(format!("shipland-planner-block-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(name);

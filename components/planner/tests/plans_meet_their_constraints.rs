@@ -192,27 +192,29 @@ fn five_uav_formation() {
     let p = common::formation_5();
     let plan = assert_holds(&p, "5 UAVs");
     assert_eq!(plan.landing_order.len(), 5);
-    // The last two in landing order wait 90 and 120 s for their slots: they hold
-    // (one orbit each), turning away from the others; the first three do not.
+    // The last in landing order waits 120 s for its slot: it holds one orbit (44 s,
+    // which with the way back to where it was costs it about 73 s), turning away
+    // from the others; the first four do not (their waits of 0–90 s leave too
+    // little for an orbit, the way back and the 15 s to spare).
     let held: Vec<(&str, usize, f64)> = plan
         .uavs
         .iter()
         .filter_map(|u| u.hold.map(|h| (u.name.as_str(), h.orbits, h.bank_deg)))
         .collect();
-    eprintln!("holds: {held:?}");
-    for name in &plan.landing_order[..3] {
+    eprintln!("landing order {:?}, holds {held:?}", plan.landing_order);
+    for name in &plan.landing_order[..4] {
         assert!(held.iter().all(|h| h.0 != name), "{name} holds: {held:?}");
     }
-    for name in &plan.landing_order[3..] {
-        let h = held
-            .iter()
-            .find(|h| h.0 == name)
-            .unwrap_or_else(|| panic!("{name} does not hold"));
-        assert!(h.1 >= 1, "{h:?}");
+    assert!(
+        held.iter().any(|h| h.0 == plan.landing_order[4]),
+        "the last does not hold: {held:?}"
+    );
+    for &(name, orbits, bank) in &held {
+        assert!(orbits >= 1, "{name}: {orbits} orbits");
         // uav4 is the leftmost of the formation (north, +y), uav5 the rightmost:
         // each turns outward (a left turn banks left, φ < 0).
-        let start = p.uavs.iter().find(|u| &u.name == name).unwrap();
-        assert_eq!(h.2 < 0.0, start.position_m[1] > 0.0, "{h:?}");
+        let start = p.uavs.iter().find(|u| u.name == name).unwrap();
+        assert_eq!(bank < 0.0, start.position_m[1] > 0.0, "{name} banks {bank}");
     }
     // Without `hold` the paths absorb every wait, as before.
     let mut q = p.clone();

@@ -83,6 +83,10 @@ fn bad_input_is_refused_naming_the_parameter() {
         refused(&sample_text().replace("acceleration_max_mps2: 4.0", "acceleration_max_mps2: -1.0")),
         "problem: vehicle.acceleration_max_mps2: -1 must be positive"
     );
+    assert_eq!(
+        refused(&sample_text().replace("bank_deg: 20.0", "bank_deg: 40.0")),
+        "problem: schedule.hold.bank_deg: 40 must be within (0, 30) (the vehicle's φmax)"
+    );
     // The vehicle's definition file: missing, or without a section the planner reads.
     let e = refused(&sample_text().replace("../vehicles/silver_fox.ron", "../vehicles/no_such.ron"));
     let line = sample_text()

@@ -488,6 +488,7 @@ pub fn check(problem: &Problem, plan: &Plan) -> Vec<String> {
         let mut start = problem.uavs.iter().find(|x| x.name == u.name).unwrap().clone();
         if let Some((_, hs)) = &held {
             start.position_m = hs[hs.len() - 1].p;
+            start.mu_deg = hs[hs.len() - 1].mu.to_degrees();
         }
         let first = s[0];
         let last = s[s.len() - 1];
