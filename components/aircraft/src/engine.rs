@@ -106,7 +106,7 @@ struct EngineState {
 /// |---|---|---|---|---|
 /// | in `delta_t` | `f64` | `1` | the block's | no (read in update; clamped to [0, 1]) |
 /// | in `cut` (optional, default false) | `bool` | `1` | the block's | no |
-/// | in `trim_thrust` (optional) | `f64` | `N` | the block's | yes with `Trim` (read at the first output only) |
+/// | in `trim_thrust` (optional, −1: not connected) | `f64` | `N` | the block's | yes with `Trim` (read at the first output only) |
 /// | out `thrust` | `f64` | `N` | the block's | no (from the state n) |
 /// | out `n` | `f64` | `rev/s` | the block's | no (the state) |
 /// | out `fuel_flow` | `f64` | `kg/s` | the block's | no |
@@ -163,7 +163,9 @@ impl Kind for Engine {
             "trim_thrust",
             "N",
             "the thrust to start at in steady state (initial_delta_t: Trim): the airframe's trim_thrust",
-            Value::F64(f64::NAN),
+            // Not connected: a thrust no airframe asks (a NaN default would not
+            // cross a plugin's declaration, which is JSON).
+            Value::F64(-1.0),
         );
         let (n0, trim_thrust) = match p.initial_delta_t {
             InitialThrottle::Given(d) if (0.0..=1.0).contains(&d) => (p.k_delta_rev_s * d, None),
@@ -203,12 +205,11 @@ impl Component for Engine {
             && let Some(port) = self.trim_thrust
         {
             let t = ctx.input(port);
-            if t.is_nan() {
-                return Err(StepError(
-                    "trim_thrust is not connected (or NaN) and initial_delta_t is Trim: wire the airframe's \
-                     trim_thrust to it, or give initial_delta_t: Given(x)"
-                        .into(),
-                ));
+            if t.is_nan() || t < 0.0 {
+                return Err(StepError(format!(
+                    "trim_thrust is {t} N (not connected, or not a thrust) and initial_delta_t is Trim: wire the \
+                     airframe's trim_thrust to it, or give initial_delta_t: Given(x)"
+                )));
             }
             if !(0.0..=self.thrust_max_n).contains(&t) {
                 return Err(StepError(format!(
@@ -328,7 +329,8 @@ mod tests {
         let e = h.output_only().unwrap_err();
         assert!(
             e.contains(
-                "trim_thrust is not connected (or NaN) and initial_delta_t is Trim: wire the airframe's trim_thrust"
+                "trim_thrust is -1 N (not connected, or not a thrust) and initial_delta_t is Trim: wire the airframe's \
+                 trim_thrust to it"
             ),
             "{e}"
         );
