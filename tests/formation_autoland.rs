@@ -118,3 +118,36 @@ fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
     let least = result_num(&r, "sep", "least_m");
     assert!(least >= 50.0, "least separation {least} m ({})", r["sep"]["least_pair"]);
 }
+
+#[test]
+fn a_uav_heard_late_is_added_by_a_re_plan() {
+    // The calm 3-UAV formation with uav3 out of radio range for the first 40 s: the
+    // first plan (t = 2 s) is made for uav1 and uav2; when uav3 is first heard the
+    // planner measures the tracks again and re-plans, uav3 taking the slot after
+    // the last one given. Until then uav3's autopilot, with no command, flies on
+    // wings level at its first altitude and airspeed.
+    let r = run_results(
+        "models/formation_3uav.ron",
+        "formation_uav_added",
+        &["radio.uav_outages=[(3, 0.0, 40.0)]"],
+    );
+    let p = &r["planner"];
+    assert_eq!(p["feasible"], true, "{p}");
+    assert_eq!(p["landing_order"], "uav1, uav2", "{p}");
+    let added = result_num(&r, "planner", "uav3.added_at_s");
+    assert!((40.0..41.0).contains(&added), "uav3 heard at {added} s");
+    assert_eq!(p["replans"], 1, "{p}");
+    assert_eq!(p["replan1.feasible"], true, "{p}");
+    assert!(p["replan1.uavs"].as_str().unwrap().contains("uav3"), "{p}");
+    let last = result_num(&r, "planner", "uav1.slot_time_s").max(result_num(&r, "planner", "uav2.slot_time_s"));
+    let slot3 = result_num(&r, "planner", "uav3.slot_time_s");
+    assert!(slot3 >= last + 30.0 - 1e-6, "uav3's slot {slot3} s, the last before {last} s");
+    for k in 1..=3 {
+        let error = result_num(&r, "planner", &format!("uav{k}.slot_error_s"));
+        assert!(error.abs() <= 1.0, "uav{k} {error} s off its slot");
+        assert_eq!(r[format!("net{k}")]["impact.captured"], true, "uav{k} {}", r[format!("net{k}")]);
+    }
+    let least = result_num(&r, "sep", "least_m");
+    assert!(least >= 50.0, "least separation {least} m ({})", r["sep"]["least_pair"]);
+}
+

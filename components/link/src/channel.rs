@@ -78,6 +78,11 @@ pub struct RadioChannelParams {
     /// is lost (a shadowed antenna, a jammer, a modem reset). Default none.
     #[serde(default)]
     pub outages: Vec<(f64, f64)>,
+    /// One UAV's outages: `(uav, start_s, duration_s)` (uav 1 … uavs), in which
+    /// every frame from or to it is lost (out of radio range, not yet launched, its
+    /// modem off). Default none.
+    #[serde(default)]
+    pub uav_outages: Vec<(usize, f64, f64)>,
 }
 
 /// A frame on its way.
@@ -168,6 +173,14 @@ impl Kind for RadioChannel {
             if !(start.is_finite() && len.is_finite() && start >= 0.0 && len >= 0.0) {
                 return Err(format!(
                     "outage ({start}, {len}) is not a (start_s, duration_s) pair of finite, non-negative seconds"
+                ));
+            }
+        }
+        for &(uav, start, len) in &p.uav_outages {
+            if !(1..=n).contains(&uav) || !(start.is_finite() && len.is_finite() && start >= 0.0 && len >= 0.0) {
+                return Err(format!(
+                    "uav_outages ({uav}, {start}, {len}) is not a (uav, start_s, duration_s) triple of a UAV \
+                     1…{n} and finite, non-negative seconds"
                 ));
             }
         }
@@ -267,6 +280,13 @@ impl RadioChannel {
         let dest = dest_of(bytes);
         let t = now_ns as f64 / 1e9;
         let out = self.p.outages.iter().any(|&(a, d)| t >= a && t < a + d);
+        // Node 0 is the ground station, node k UAV k.
+        let out_of_range = |node: usize| {
+            self.p
+                .uav_outages
+                .iter()
+                .any(|&(u, a, d)| u == node && t >= a && t < a + d)
+        };
         for to in 0..self.addresses.len() {
             let addressed = match dest {
                 Some(BROADCAST) => to != from,
@@ -282,7 +302,7 @@ impl RadioChannel {
             let corrupt = s.corrupt_rng.uniform() < self.p.corrupt_probability;
             let flips = 1 + (s.corrupt_rng.next_u64() % 3) as usize;
             let mut frame = bytes.to_vec();
-            if lost || out {
+            if lost || out || out_of_range(from) || out_of_range(to) {
                 s.stats.lost += 1;
                 continue;
             }

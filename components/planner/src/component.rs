@@ -34,9 +34,14 @@
 //! measures every pair. A re-plan that is not feasible is not sent: every UAV keeps
 //! the reference it had (the one that went around has none, and flies its straight
 //! line to the glideslope's top). Each re-plan is reported (`replans`,
-//! `replanN.*`); the per-UAV slot reports are the last slot each was given. A UAV
-//! added during the run is not planned for: the number of UAVs is fixed by the
-//! graph.
+//! `replanN.*`); the per-UAV slot reports are the last slot each was given.
+//!
+//! **A UAV added.** The first plan is made for the UAVs heard in the second
+//! before it (one heard for less than half of it is waited for); one not heard at
+//! all (out of radio range, not yet launched) is planned without and, when it is
+//! first heard, the planner measures the tracks again for 1 s and re-plans as after
+//! a wave-off, the UAV added taking the next slot after the last one given
+//! (`uavK.added_at_s`). The graph fixes how many UAVs there can be.
 //!
 //! **Holding.** With the problem's `schedule.hold`, a UAV whose slot is far later
 //! than it could arrive flies whole orbits where it starts (in the ship's frame
@@ -129,6 +134,10 @@ struct PlannerState {
     replan_at: Option<f64>,
     #[serde(default)]
     replans: u32,
+    /// Whether the ground station has heard each UAV: it had a track when the
+    /// first plan was made, or was heard since (a UAV added).
+    #[serde(default)]
+    known: Vec<bool>,
 }
 
 /// Kind `formation_planner`; see the module doc.
@@ -246,6 +255,7 @@ impl Kind for FormationPlanner {
                 segments: vec![0; n],
                 slots: vec![None; n],
                 refs: vec![None; n],
+                known: vec![false; n],
                 track_from_s: p.plan_at_s - 1.0,
                 ..PlannerState::default()
             },
@@ -395,7 +405,7 @@ impl FormationPlanner {
         // On segment 1 and not due at its slot within an interval (those keep their
         // references: too near the end to re-plan).
         let which: Vec<usize> = (0..self.names.len())
-            .filter(|&k| s.segments[k] == 1 && s.arrived[k].is_none())
+            .filter(|&k| s.known[k] && s.segments[k] == 1 && s.arrived[k].is_none())
             .filter(|&k| s.slots[k].is_none_or(|slot| slot <= t || slot - t_pub >= interval))
             .collect();
         if which.is_empty() {
@@ -558,7 +568,21 @@ impl Component for FormationPlanner {
             }
         }
         if self.state.planned && self.state.replan_at.is_none() {
-            return Ok(());
+            // A UAV heard for the first time since the plan (it came into radio
+            // range, or was launched): measure the tracks again, then re-plan with it.
+            if let Some(k) = (0..self.names.len()).find(|&k| !self.state.known[k] && ctx.input(self.valid[k])) {
+                ctx.log(
+                    LogLevel::Info,
+                    format!("{} heard for the first time: a UAV added, re-planning in 1 s", self.names[k]),
+                );
+                ctx.report(&format!("{}.added_at_s", self.names[k]), t);
+                self.state.known[k] = true;
+                self.state.replan_at = Some(t + 1.0);
+                self.state.track_from_s = t;
+                self.state.tracks.iter_mut().for_each(|tr| *tr = Track::default());
+            } else {
+                return Ok(());
+            }
         }
         // The tracks: the first fix of the last second before planning, the latest.
         for k in 0..self.state.tracks.len() {
@@ -584,10 +608,31 @@ impl Component for FormationPlanner {
             return Ok(());
         }
         let t_pub = t + self.p.solve_delay_s;
-        let all: Vec<usize> = (0..self.names.len()).collect();
-        let Some((problem, v_net)) = self.problem_now(ctx, t_pub, &all) else {
+        // The UAVs heard over the last second; one heard only just, wait for; none
+        // heard at all, plan without (it is added when it is heard).
+        let tracks = &self.state.tracks;
+        if tracks.iter().any(|tr| tr.first.is_some_and(|(_, t1)| tr.last.is_some_and(|(_, t2)| t2 - t1 < 0.5))) {
+            return Ok(());
+        }
+        let heard: Vec<usize> = (0..self.names.len()).filter(|&k| tracks[k].first.is_some()).collect();
+        if heard.is_empty() {
+            return Ok(());
+        }
+        let Some((problem, v_net)) = self.problem_now(ctx, t_pub, &heard) else {
             return Ok(());
         };
+        for &k in &heard {
+            self.state.known[k] = true;
+        }
+        for k in (0..self.names.len()).filter(|k| !heard.contains(k)) {
+            ctx.log(
+                LogLevel::Warning,
+                format!(
+                    "{} not heard in the second before the plan: planned without it, and re-planned when it is heard",
+                    self.names[k]
+                ),
+            );
+        }
         let (plan, interval) = self.solve(problem, ctx)?;
         self.state.planned = true;
         ctx.report("planned_at_s", t);
