@@ -122,9 +122,9 @@ fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
 #[test]
 fn a_uav_heard_late_is_added_by_a_re_plan() {
     // The calm 3-UAV formation with uav3 out of radio range for the first 40 s: the
-    // first plan (t = 2 s) is made for uav1 and uav2; when uav3 is first heard the
-    // planner measures the tracks again and re-plans, uav3 taking the slot after
-    // the last one given. Until then uav3's autopilot, with no command, flies on
+    // first plan is made for uav1 and uav2; when uav3 is first heard the planner
+    // measures the tracks again and re-plans, uav3 taking the slot after the last
+    // one given. Until then uav3's autopilot, with no command, flies on
     // wings level at its first altitude and airspeed.
     let r = run_results(
         "models/formation_3uav.ron",
@@ -137,17 +137,37 @@ fn a_uav_heard_late_is_added_by_a_re_plan() {
     let added = result_num(&r, "planner", "uav3.added_at_s");
     assert!((40.0..41.0).contains(&added), "uav3 heard at {added} s");
     assert_eq!(p["replans"], 1, "{p}");
-    assert_eq!(p["replan1.feasible"], true, "{p}");
-    assert!(p["replan1.uavs"].as_str().unwrap().contains("uav3"), "{p}");
+    // The re-plan of all three (uav1 and uav2 still far from their slots, keeping
+    // them) misses uav1's airspeed limit by 0.13 m/s even with wider slots; it is
+    // not sent, and uav3, the one without a reference, is planned alone into the
+    // slot after the last one given, the others keeping theirs.
+    assert_eq!(p["replan1.uavs"], "uav1, uav2, uav3", "{p}");
+    assert_eq!(p["replan1.feasible"], false, "{p}");
+    assert!(
+        p["replan1.violations"]
+            .as_str()
+            .unwrap()
+            .starts_with("Airspeed of uav1"),
+        "{p}"
+    );
+    assert_eq!(p["replan1.alone.uavs"], "uav3", "{p}");
+    assert_eq!(p["replan1.alone.feasible"], true, "{p}");
     let last = result_num(&r, "planner", "uav1.slot_time_s").max(result_num(&r, "planner", "uav2.slot_time_s"));
     let slot3 = result_num(&r, "planner", "uav3.slot_time_s");
-    assert!(slot3 >= last + 30.0 - 1e-6, "uav3's slot {slot3} s, the last before {last} s");
+    assert!(
+        slot3 >= last + 30.0 - 1e-6,
+        "uav3's slot {slot3} s, the last before {last} s"
+    );
     for k in 1..=3 {
         let error = result_num(&r, "planner", &format!("uav{k}.slot_error_s"));
         assert!(error.abs() <= 1.0, "uav{k} {error} s off its slot");
-        assert_eq!(r[format!("net{k}")]["impact.captured"], true, "uav{k} {}", r[format!("net{k}")]);
+        assert_eq!(
+            r[format!("net{k}")]["impact.captured"],
+            true,
+            "uav{k} {}",
+            r[format!("net{k}")]
+        );
     }
     let least = result_num(&r, "sep", "least_m");
     assert!(least >= 50.0, "least separation {least} m ({})", r["sep"]["least_pair"]);
 }
-

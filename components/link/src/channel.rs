@@ -495,6 +495,38 @@ mod tests {
     }
 
     #[test]
+    fn a_uav_out_of_range_neither_hears_nor_is_heard_and_the_others_are() {
+        let two = EXACT.replace("(", "(uavs: 2, uav_outages: [(2, 0.0, 1.0)], ");
+        // To and from UAV 2 inside its outage: lost; UAV 1 as before.
+        let mut h = bench(&two);
+        h.set_input("ground_tx", Value::Bytes(frame_to(102, 1, 4))).unwrap();
+        assert_eq!(arrival(&mut h, "uav2_rx", 200), None);
+        let mut h = bench(&two);
+        h.set_input("uav2_tx", Value::Bytes(frame_to(1, 102, 4))).unwrap();
+        assert_eq!(arrival(&mut h, "ground_rx", 200), None);
+        let mut h = bench(&two);
+        h.set_input("ground_tx", Value::Bytes(frame_to(101, 1, 4))).unwrap();
+        assert!(arrival(&mut h, "uav1_rx", 200).is_some());
+        // After it: heard.
+        let mut h = bench(&two.replace("(2, 0.0, 1.0)", "(2, 0.0, 0.0)"));
+        h.set_input("uav2_tx", Value::Bytes(frame_to(1, 102, 4))).unwrap();
+        assert!(arrival(&mut h, "ground_rx", 200).is_some());
+        // A UAV the channel does not have: refused.
+        let e = Harness::new(
+            &crate::registry(),
+            "radio_channel",
+            &EXACT.replace("(", "(uav_outages: [(2, 0.0, 1.0)], "),
+            1000.0,
+        )
+        .err()
+        .unwrap();
+        assert!(
+            e.contains("uav_outages (2, 0, 1) is not a (uav, start_s, duration_s) triple of a UAV 1…1"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn an_overloaded_channel_drops_what_waits_too_long() {
         // 300 baud: a 33-byte frame takes 1.1 s, longer than the 0.5 s queue.
         let mut h = bench(&EXACT.replace("(", "(baud: 300.0, "));

@@ -32,8 +32,10 @@
 //! latter re-plan when they start their own new approach), so the re-plan's
 //! separation constraint covers the UAVs in it only; the separation monitor
 //! measures every pair. A re-plan that is not feasible is not sent: every UAV keeps
-//! the reference it had (the one that went around has none, and flies its straight
-//! line to the glideslope's top). Each re-plan is reported (`replans`,
+//! the reference it had, and those without one (the one that went around, one
+//! added) are re-planned alone into the slots after the last one given
+//! (`replanN.alone.*`); if that is not feasible either, they fly their straight
+//! lines to the glideslope's top. Each re-plan is reported (`replans`,
 //! `replanN.*`); the per-UAV slot reports are the last slot each was given.
 //!
 //! **A UAV added.** The first plan is made for the UAVs heard in the second
@@ -412,12 +414,48 @@ impl FormationPlanner {
             self.state.replan_at = None;
             return Ok(());
         }
-        let Some((mut problem, v_net)) = self.problem_now(ctx, t_pub, &which) else {
+        let Some((problem, v_net)) = self.problem_now(ctx, t_pub, &which) else {
             return Ok(());
         };
         self.state.replan_at = None;
         self.state.replans += 1;
         let n = self.state.replans;
+        ctx.report(&format!("replan{n}.at_s"), t);
+        ctx.report(&format!("replan{n}.published_at_s"), t_pub);
+        ctx.report("replans", n);
+        let plan = self.replan_of(ctx, n, "", problem, &which, (t_pub, interval))?;
+        // Not feasible with those on their way: the ones without a reference (the
+        // one that went around, the one added) alone, the others keeping theirs.
+        let alone: Vec<usize> = which
+            .iter()
+            .copied()
+            .filter(|&k| self.state.refs[k].is_none())
+            .collect();
+        let plan = match plan {
+            Some(p) => Some(p),
+            None if !alone.is_empty() && alone.len() < which.len() => match self.problem_now(ctx, t_pub, &alone) {
+                Some((problem, _)) => self.replan_of(ctx, n, ".alone", problem, &alone, (t_pub, interval))?,
+                None => None,
+            },
+            None => None,
+        };
+        if let Some((plan, interval)) = plan {
+            self.adopt(ctx, &format!("re-plan {n}"), plan, (t_pub, v_net, interval));
+        }
+        Ok(())
+    }
+
+    /// One attempt of re-plan `n` for the UAVs `which` (reported under
+    /// `replan{n}{suffix}.*`): the plan and its slot interval if it is feasible.
+    fn replan_of(
+        &mut self,
+        ctx: &mut UpdateCtx<'_>,
+        n: u32,
+        suffix: &str,
+        mut problem: Problem,
+        which: &[usize],
+        (t_pub, interval): (f64, f64),
+    ) -> Result<Option<(Plan, f64)>, StepError> {
         let s = &self.state;
         // Those on their way keep their slots, in their order; the others follow.
         let mut kept: Vec<(f64, usize)> = which
@@ -439,9 +477,8 @@ impl FormationPlanner {
         problem.schedule.order = LandingOrder::Given(order.iter().map(|&k| self.names[k].clone()).collect());
         problem.schedule.first_arrival_s = kept.first().map(|&(slot, _)| slot - t_pub);
         let names: Vec<String> = which.iter().map(|&k| self.names[k].clone()).collect();
-        ctx.report(&format!("replan{n}.at_s"), t);
-        ctx.report(&format!("replan{n}.published_at_s"), t_pub);
-        ctx.report(&format!("replan{n}.uavs"), names.join(", "));
+        let key = format!("replan{n}{suffix}");
+        ctx.report(&format!("{key}.uavs"), names.join(", "));
         let (mut plan, mut interval) = self.solve(problem.clone(), ctx)?;
         if problem.schedule.first_arrival_s.is_none()
             && let Some(first) = plan.uavs.iter().map(|u| u.slot_time_s).reduce(f64::min)
@@ -451,27 +488,26 @@ impl FormationPlanner {
             problem.schedule.first_arrival_s = Some(earliest - t_pub);
             (plan, interval) = self.solve(problem, ctx)?;
         }
-        ctx.report(&format!("replan{n}.feasible"), plan.feasible);
-        ctx.report(&format!("replan{n}.landing_order"), plan.landing_order.join(", "));
-        ctx.report(&format!("replan{n}.slot_interval_s"), interval);
+        ctx.report(&format!("{key}.feasible"), plan.feasible);
+        ctx.report(&format!("{key}.landing_order"), plan.landing_order.join(", "));
+        ctx.report(&format!("{key}.slot_interval_s"), interval);
         if let Some(l) = &plan.least_separation {
-            ctx.report(&format!("replan{n}.planned_least_separation_m"), l.distance_m);
+            ctx.report(&format!("{key}.planned_least_separation_m"), l.distance_m);
         }
-        ctx.report("replans", n);
         if plan.feasible {
-            self.adopt(ctx, &format!("re-plan {n}"), plan, (t_pub, v_net, interval));
-        } else {
-            let why = describe(&plan);
-            ctx.report(&format!("replan{n}.violations"), why.clone());
-            ctx.log(
-                LogLevel::Error,
-                format!(
-                    "re-plan {n} is not feasible: {why}; the plan before stays, and {} fly their straight lines",
-                    names.join(", ")
-                ),
-            );
+            return Ok(Some((plan, interval)));
         }
-        Ok(())
+        let why = describe(&plan);
+        ctx.report(&format!("{key}.violations"), why.clone());
+        ctx.log(
+            LogLevel::Error,
+            format!(
+                "re-plan {n}{} is not feasible: {why}; the plan before stays, and {} fly their straight lines unless planned alone",
+                if suffix.is_empty() { "" } else { " (those without a reference alone)" },
+                names.join(", ")
+            ),
+        );
+        Ok(None)
     }
 
     /// Solves, widening the slots up to twice if it must; the last plan tried.
@@ -573,7 +609,10 @@ impl Component for FormationPlanner {
             if let Some(k) = (0..self.names.len()).find(|&k| !self.state.known[k] && ctx.input(self.valid[k])) {
                 ctx.log(
                     LogLevel::Info,
-                    format!("{} heard for the first time: a UAV added, re-planning in 1 s", self.names[k]),
+                    format!(
+                        "{} heard for the first time: a UAV added, re-planning in 1 s",
+                        self.names[k]
+                    ),
                 );
                 ctx.report(&format!("{}.added_at_s", self.names[k]), t);
                 self.state.known[k] = true;
@@ -611,7 +650,10 @@ impl Component for FormationPlanner {
         // The UAVs heard over the last second; one heard only just, wait for; none
         // heard at all, plan without (it is added when it is heard).
         let tracks = &self.state.tracks;
-        if tracks.iter().any(|tr| tr.first.is_some_and(|(_, t1)| tr.last.is_some_and(|(_, t2)| t2 - t1 < 0.5))) {
+        if tracks.iter().any(|tr| {
+            tr.first
+                .is_some_and(|(_, t1)| tr.last.is_some_and(|(_, t2)| t2 - t1 < 0.5))
+        }) {
             return Ok(());
         }
         let heard: Vec<usize> = (0..self.names.len()).filter(|&k| tracks[k].first.is_some()).collect();
