@@ -177,7 +177,7 @@ impl Kind for RadioChannel {
             }
         }
         for &(uav, start, len) in &p.uav_outages {
-            if !(1..=n).contains(&uav) || !(start.is_finite() && len.is_finite() && start >= 0.0 && len >= 0.0) {
+            if !((1..=n).contains(&uav) && start.is_finite() && len.is_finite() && start >= 0.0 && len >= 0.0) {
                 return Err(format!(
                     "uav_outages ({uav}, {start}, {len}) is not a (uav, start_s, duration_s) triple of a UAV \
                      1…{n} and finite, non-negative seconds"
