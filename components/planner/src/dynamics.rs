@@ -76,6 +76,9 @@ fn sub(a: V3, b: V3) -> V3 {
 
 /// Bounds of the scaled search parameters (clamped; the excess is penalised).
 const TAU_F_RANGE: (f64, f64) = (0.1, 12.0);
+/// The plateau law's ramps, as shares of τf (each, and their sum).
+const PLATEAU_RAMP_RANGE: (f64, f64) = (0.01, 0.98);
+
 const KAPPA_RANGE: f64 = 3.0;
 const SPEED_FREE_RANGE: f64 = 3.0;
 const PATH_FREE_RANGE: f64 = 3.0;
@@ -134,6 +137,7 @@ pub(crate) struct Model {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Law {
     Polynomial,
+    Plateau,
     Throttle { on: f64, off: f64 },
 }
 
@@ -201,6 +205,7 @@ impl Model {
     pub fn new(p: &Problem) -> Result<Self, crate::PlanError> {
         let law = match p.speed_law {
             SpeedLaw::Polynomial => Law::Polynomial,
+            SpeedLaw::Plateau => Law::Plateau,
             SpeedLaw::Throttle { on, off } => Law::Throttle {
                 on: on.unwrap_or(p.vehicle.delta_t_max),
                 off: off.unwrap_or(p.vehicle.delta_t_min),
@@ -214,6 +219,7 @@ impl Model {
             free: p.free_coefficients,
             speed_params: match law {
                 Law::Polynomial => p.speed_free_coefficients,
+                Law::Plateau => 3,
                 Law::Throttle { .. } => 1,
             },
             atmosphere: Atmosphere::new(0.5 * (p.altitude_floor_m + p.altitude_ceiling_m)),
@@ -225,7 +231,7 @@ impl Model {
     /// `x` clamped to the search box (what [`Model::fly`] flies).
     pub fn clamp_scaled(&self, x: &[f64]) -> Vec<f64> {
         let third = match self.law {
-            Law::Throttle { .. } => (0.0, 1.0),
+            Law::Throttle { .. } | Law::Plateau => (0.0, 1.0),
             Law::Polynomial => (-SPEED_FREE_RANGE, SPEED_FREE_RANGE),
         };
         x.iter()
@@ -233,6 +239,7 @@ impl Model {
             .map(|(k, &v)| match k {
                 0 => v.clamp(TAU_F_RANGE.0, TAU_F_RANGE.1),
                 1 => v.clamp(-KAPPA_RANGE, KAPPA_RANGE),
+                3 | 4 if self.law == Law::Plateau => v.clamp(PLATEAU_RAMP_RANGE.0, PLATEAU_RAMP_RANGE.1),
                 k if k < 2 + self.speed_params => v.clamp(third.0, third.1),
                 _ => v.clamp(-PATH_FREE_RANGE, PATH_FREE_RANGE),
             })
@@ -405,9 +412,16 @@ impl Model {
         let kappa0 = leg.kappa0.unwrap_or(kappa0);
         let speed: Vec<f64> = x[2..2 + self.speed_params]
             .iter()
-            .map(|&v| match self.law {
+            .enumerate()
+            .map(|(k, &v)| match self.law {
                 Law::Throttle { .. } => clamp(v, 0.0, 1.0) * tau_f,
                 Law::Polynomial => SPEED_FREE_SCALE_MPS * clamp(v, -SPEED_FREE_RANGE, SPEED_FREE_RANGE),
+                // The plateau's airspeed within the vehicle's, then the ramps' shares of τf.
+                Law::Plateau if k == 0 => {
+                    let (lo, hi) = (self.v.airspeed_min_mps, self.v.airspeed_max_mps);
+                    lo + (hi - lo) * clamp(v, 0.0, 1.0)
+                }
+                Law::Plateau => clamp(v, PLATEAU_RAMP_RANGE.0, PLATEAU_RAMP_RANGE.1),
             })
             .collect();
         let third = speed[0];
@@ -429,6 +443,7 @@ impl Model {
         });
         let mut flown = match self.law {
             Law::Polynomial => self.fly_polynomial(leg, path, tau_f, &speed, angles),
+            Law::Plateau => self.fly_plateau(leg, path, tau_f, &speed, angles),
             Law::Throttle { on, off } => self.fly_throttle(leg, path, tau_f, third, (on, off), angles),
         };
         flown.domain_excess = excess;
@@ -470,6 +485,54 @@ impl Model {
             .speed_basis
             .fit(&[leg.airspeed0, 0.0], &[leg.airspeed_f, leg.airspeed_rate_f], tau_f, b)
             .expect("speed basis matches its conditions");
+        self.fly_inverse(
+            leg,
+            path,
+            tau_f,
+            |tau| {
+                let v = speed.eval2(tau);
+                (v[0], v[1])
+            },
+            |tau| speed.eval1(tau)[0],
+            || SpeedProfile::Polynomial {
+                coefficients: speed.coefficients(),
+            },
+            angles,
+        )
+    }
+
+    /// [`SpeedLaw::Plateau`]: `p` = (plateau airspeed, ramp-up share, ramp-down
+    /// share of τf); shares that add up to more than 0.98 are scaled down to it.
+    fn fly_plateau(&self, leg: &Leg, path: [ReferenceFunction; 3], tau_f: f64, p: &[f64], angles: bool) -> Flown {
+        let (up, down) = (p[1], p[2]);
+        let shrink = (PLATEAU_RAMP_RANGE.1 / (up + down)).min(1.0);
+        let profile = SpeedProfile::Plateau {
+            v0_mps: leg.airspeed0,
+            plateau_mps: p[0],
+            vf_mps: leg.airspeed_f,
+            rate_f: leg.airspeed_rate_f,
+            ramp_up_m: up * shrink * tau_f,
+            ramp_down_m: down * shrink * tau_f,
+            tau_f_m: tau_f,
+        };
+        let at = |tau: f64| profile.plateau_at(tau).unwrap_or((leg.airspeed0, 0.0));
+        self.fly_inverse(leg, path, tau_f, at, |tau| at(tau).0, || profile.clone(), angles)
+    }
+
+    /// Flies a speed law given as V(τ): `v2` gives (V, dV/dτ), `v0` V alone;
+    /// `profile` says what it was, for the plan. Thrust and throttle by inverse
+    /// dynamics.
+    #[expect(clippy::too_many_arguments, reason = "the leg, its path and its speed law")]
+    fn fly_inverse(
+        &self,
+        leg: &Leg,
+        path: [ReferenceFunction; 3],
+        tau_f: f64,
+        v2: impl Fn(f64) -> (f64, f64),
+        v0: impl Fn(f64) -> f64,
+        profile: impl FnOnce() -> SpeedProfile,
+        angles: bool,
+    ) -> Flown {
         // Samples: the nodes and the midpoints between them.
         let n = 2 * self.nodes - 1;
         let dtau = tau_f / (n - 1) as f64;
@@ -483,15 +546,15 @@ impl Model {
         for j in 0..n {
             let tau = if j + 1 == n { tau_f } else { j as f64 * dtau };
             let (p, p1, p2) = Self::eval_path(&path, tau);
-            let v = speed.eval2(tau);
-            let kin = self.kinematics(p1, p2, v[0], Rate::PerTau(v[1]));
+            let v = v2(tau);
+            let kin = self.kinematics(p1, p2, v.0, Rate::PerTau(v.1));
             trouble = trouble.max(kin.trouble);
             let sp = norm(p1);
             if j > 0 {
                 // Simpson on dt/dτ = |x′|/V_g and on ds/dτ = |x′|.
                 let mid = tau - 0.5 * dtau;
                 let m1 = Self::eval_tangent(&path, mid);
-                let vm = speed.eval1(mid)[0];
+                let vm = v0(mid);
                 let msp = norm(m1);
                 let (vg_mid, _, _, t_mid) = self.ground_speed(scale(m1, 1.0 / msp), vm);
                 trouble = trouble.max(t_mid);
@@ -521,9 +584,7 @@ impl Model {
         Flown {
             samples: nodes,
             path,
-            speed: SpeedProfile::Polynomial {
-                coefficients: speed.coefficients(),
-            },
+            speed: profile(),
             parameters: Vec::new(),
             domain_excess: 0.0,
             ground_speed_excess: trouble,

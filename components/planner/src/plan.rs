@@ -67,6 +67,27 @@ pub enum SpeedProfile {
         /// Shaft speed fraction ν = n/n_max at t = 0 (level trim at the start).
         initial_shaft_fraction: f64,
     },
+    /// A plateau ([`crate::problem::SpeedLaw::Plateau`]): from `v0_mps` up (or
+    /// down) to `plateau_mps` over [0, `ramp_up_m`], held, then to `vf_mps` (with
+    /// rate `rate_f` per m of τ) over the last `ramp_down_m` of τ; each ramp the
+    /// quintic Hermite with V′ = V″ = 0 at the plateau (and V′(0) = 0, V″ = 0 at
+    /// both ends). [`SpeedProfile::plateau_at`] evaluates it.
+    Plateau {
+        /// Airspeed at the start, m/s.
+        v0_mps: f64,
+        /// The plateau's airspeed, m/s.
+        plateau_mps: f64,
+        /// Airspeed at the arrival, m/s.
+        vf_mps: f64,
+        /// dV/dτ at the arrival, 1/s.
+        rate_f: f64,
+        /// Length of the first ramp in τ, m.
+        ramp_up_m: f64,
+        /// Length of the last ramp in τ, m.
+        ramp_down_m: f64,
+        /// End of the virtual arc τf, m.
+        tau_f_m: f64,
+    },
 }
 
 /// One UAV's plan.
@@ -118,6 +139,45 @@ impl UavPlan {
     /// The path's N nodes (after the holding orbits).
     pub fn path_nodes(&self) -> &[Node] {
         &self.nodes[self.hold.map_or(0, |h| h.samples)..]
+    }
+}
+
+impl SpeedProfile {
+    /// (V, dV/dτ) of a [`SpeedProfile::Plateau`] at τ (None for the other laws).
+    pub fn plateau_at(&self, tau: f64) -> Option<(f64, f64)> {
+        let SpeedProfile::Plateau {
+            v0_mps,
+            plateau_mps,
+            vf_mps,
+            rate_f,
+            ramp_up_m,
+            ramp_down_m,
+            tau_f_m,
+        } = *self
+        else {
+            return None;
+        };
+        // Quintic Hermite on [0, l] from (a, 0, 0) to (b, b', 0).
+        let ramp = |a: f64, b: f64, b1: f64, l: f64, u: f64| -> (f64, f64) {
+            let s = (u / l).clamp(0.0, 1.0);
+            let (s2, s3) = (s * s, s * s * s);
+            let (s4, s5) = (s3 * s, s3 * s2);
+            let h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
+            let h3 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+            let h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
+            let d0 = (-30.0 * s2 + 60.0 * s3 - 30.0 * s4) / l;
+            let d3 = -d0;
+            let d4 = (-12.0 * s2 + 28.0 * s3 - 15.0 * s4) / l;
+            (a * h0 + b * h3 + b1 * l * h4, a * d0 + b * d3 + b1 * l * d4)
+        };
+        let down_from = tau_f_m - ramp_down_m;
+        Some(if tau < ramp_up_m {
+            ramp(v0_mps, plateau_mps, 0.0, ramp_up_m, tau)
+        } else if tau <= down_from {
+            (plateau_mps, 0.0)
+        } else {
+            ramp(plateau_mps, vf_mps, rate_f, ramp_down_m, tau - down_from)
+        })
     }
 }
 

@@ -358,11 +358,19 @@ impl<'p> Planner<'p> {
             tau = tau.max((t - leg.t0_s) * mean_speed / leg.distance);
         }
         let kappa = 0.5 * turn0.signum() * (turn0.abs() / core::f64::consts::FRAC_PI_2).min(1.0);
-        let third = match self.model.law {
-            crate::dynamics::Law::Throttle { .. } => 0.5,
-            crate::dynamics::Law::Polynomial => 0.0,
+        let v = &self.problem.vehicle;
+        let mut x = match self.model.law {
+            crate::dynamics::Law::Throttle { .. } => vec![tau, kappa, 0.5],
+            crate::dynamics::Law::Polynomial => vec![tau, kappa, 0.0],
+            // The plateau at the start airspeed, ramps over a fifth of the path each.
+            crate::dynamics::Law::Plateau => vec![
+                tau,
+                kappa,
+                ((leg.airspeed0 - v.airspeed_min_mps) / (v.airspeed_max_mps - v.airspeed_min_mps)).clamp(0.0, 1.0),
+                0.2,
+                0.2,
+            ],
         };
-        let mut x = vec![tau, kappa, third];
         x.resize(self.model.parameters_per_uav(), 0.0);
         x
     }
@@ -374,6 +382,8 @@ impl<'p> Planner<'p> {
         let thirds: [f64; 3] = match self.model.law {
             crate::dynamics::Law::Throttle { .. } => [0.2, 0.5, 0.8],
             crate::dynamics::Law::Polynomial => [-0.4, 0.0, 0.4],
+            // Plateau airspeeds: 22, 28 and 33 m/s for the Silver Fox.
+            crate::dynamics::Law::Plateau => [0.3, 0.6, 0.9],
         };
         let mut points = vec![x0.to_vec()];
         for tau in [1.0, 1.25, 1.6] {

@@ -224,6 +224,14 @@ pub enum SpeedLaw {
         #[serde(default)]
         off: Option<f64>,
     },
+    /// A plateau: V(τ) climbs from V0 to a plateau speed V_p over the first part
+    /// τ_a of the path, holds V_p, and goes to the arrival airspeed over the last
+    /// part τ_d (each ramp a quintic with V′ and V″ zero at the plateau, V′(0) = 0
+    /// and V′(τf) as for `Polynomial`), the shape of the minimum-time speed profile
+    /// (to the speed limit at once, hold it, shed the energy at the end). Three
+    /// search parameters per UAV: V_p within the vehicle's airspeeds, τ_a/τf and
+    /// τ_d/τf. Thrust and throttle follow by inverse dynamics, as for `Polynomial`.
+    Plateau,
 }
 
 /// The cost J to minimize (summed over the UAVs).

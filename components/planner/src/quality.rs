@@ -35,6 +35,7 @@ pub fn dense_search(problem: &Problem) -> Result<Reference, PlanError> {
     let thirds: Vec<f64> = match planner.model.law {
         Law::Throttle { .. } => (0..13).map(|i| i as f64 / 12.0).collect(),
         Law::Polynomial => (0..13).map(|i| -1.5 + 3.0 * i as f64 / 12.0).collect(),
+        Law::Plateau => (0..13).map(|i| i as f64 / 12.0).collect(),
     };
     let mut grid: Vec<(Vec<f64>, Score)> = Vec::new();
     for i in 0..12 {
@@ -43,6 +44,9 @@ pub fn dense_search(problem: &Problem) -> Result<Reference, PlanError> {
             let kappa = -1.2 + 2.4 * j as f64 / 12.0;
             for &third in &thirds {
                 let mut x = vec![tau, kappa, third];
+                if planner.model.law == Law::Plateau {
+                    x.extend([0.2, 0.2]);
+                }
                 x.resize(per, 0.0);
                 let s = objective(&x);
                 grid.push((x, s));

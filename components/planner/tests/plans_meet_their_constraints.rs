@@ -65,6 +65,51 @@ fn one_uav_with_more_free_coefficients_in_its_speed() {
     }
 }
 
+/// The plateau law (up to a plateau airspeed, hold it, down to the arrival
+/// airspeed: the minimum-time profile's shape) on the same leg, with both searches:
+/// feasible by the dense check; Nelder–Mead then finds a faster plan than with the
+/// quartic (132.2 s against 146.2 s; the collocation's minimum is 122.7 s), while
+/// Hooke–Jeeves stops in a worse local optimum (179 s).
+#[test]
+fn one_uav_with_the_plateau_speed_law() {
+    let mut p = common::formation();
+    p.uavs.truncate(1);
+    let quartic = assert_holds(&p, "quartic");
+    p.speed_law = SpeedLaw::Plateau;
+    for method in [Method::NelderMead, Method::HookeJeeves] {
+        p.solver.method = method;
+        let plan = assert_holds(&p, &format!("{method:?}, plateau"));
+        let u = &plan.uavs[0];
+        let shipland_planner::plan::SpeedProfile::Plateau { plateau_mps, .. } = u.speed else {
+            panic!("plateau profile expected")
+        };
+        eprintln!(
+            "{method:?}: plateau {plateau_mps:.2} m/s, {:.2} s (quartic {:.2} s), {} evaluations",
+            u.arrival_time_s, quartic.uavs[0].arrival_time_s, plan.solver.evaluations
+        );
+        if method == Method::NelderMead {
+            assert!(
+                u.arrival_time_s < quartic.uavs[0].arrival_time_s - 5.0,
+                "{method:?}: {} s against the quartic's {} s",
+                u.arrival_time_s,
+                quartic.uavs[0].arrival_time_s
+            );
+        }
+    }
+    // The whole approach (fig. 3) with it: feasible by the dense check too.
+    let mut w = Problem::from_ron_str(
+        include_str!("../../../models/planning/whole_approach_problem.ron"),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planning/whole_approach_problem.ron"
+        ),
+    )
+    .unwrap();
+    w.speed_law = SpeedLaw::Plateau;
+    let plan = assert_holds(&w, "whole approach, plateau");
+    eprintln!("whole approach, plateau: {:.2} s", plan.uavs[0].arrival_time_s);
+}
+
 /// The speed from the throttle history (full, then idle at τT*: the paper's
 /// on/off law), calm air, a still target: 500 m behind the glideslope top at its
 /// height, slow (18 m/s, as after a wave-off). Full throttle adds 3 m/s² and idle

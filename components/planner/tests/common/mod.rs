@@ -59,6 +59,29 @@ pub struct Sample {
     pub cl: f64,
 }
 
+/// The plateau law's V(τ), written out here on its own: from v0 to the plateau
+/// over [0, up] and from it to vf (slope rate_f at the end) over the last `down`,
+/// each a quintic with zero slope and curvature at the plateau and at τ = 0 and
+/// zero curvature at τf.
+fn plateau([v0, vp, vf, rate_f]: [f64; 4], up: f64, down: f64, tau_f: f64, tau: f64) -> f64 {
+    // Quintic through (0: a, 0, 0) and (l: b, m, 0), by its coefficients in u.
+    let quintic = |a: f64, b: f64, m: f64, l: f64, u: f64| {
+        let (d, ml) = (b - a, m * l);
+        let c3 = 10.0 * d - 4.0 * ml;
+        let c4 = -15.0 * d + 7.0 * ml;
+        let c5 = 6.0 * d - 3.0 * ml;
+        let s = u / l;
+        a + s * s * s * (c3 + s * (c4 + s * c5))
+    };
+    if tau < up {
+        quintic(v0, vp, 0.0, up, tau)
+    } else if tau <= tau_f - down {
+        vp
+    } else {
+        quintic(vp, vf, rate_f, down, tau - (tau_f - down))
+    }
+}
+
 fn norm(a: [f64; 3]) -> f64 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
@@ -94,12 +117,33 @@ pub fn sample(problem: &Problem, u: &UavPlan) -> Vec<Sample> {
     let mut throttles = Vec::with_capacity(n + 1);
     let mut shaft = Vec::with_capacity(n + 1);
     match &u.speed {
-        SpeedProfile::Polynomial { coefficients } => {
+        SpeedProfile::Polynomial { .. } | SpeedProfile::Plateau { .. } => {
+            let speed_at = |tau: f64| -> f64 {
+                match &u.speed {
+                    SpeedProfile::Polynomial { coefficients } => eq2(coefficients, tau)[0],
+                    SpeedProfile::Plateau {
+                        v0_mps,
+                        plateau_mps,
+                        vf_mps,
+                        rate_f,
+                        ramp_up_m,
+                        ramp_down_m,
+                        tau_f_m,
+                    } => plateau(
+                        [*v0_mps, *plateau_mps, *vf_mps, *rate_f],
+                        *ramp_up_m,
+                        *ramp_down_m,
+                        *tau_f_m,
+                        tau,
+                    ),
+                    SpeedProfile::Throttle { .. } => unreachable!(),
+                }
+            };
             let mut t = t0;
             let mut prev = 0.0;
             for j in 0..=n {
                 let tau = tau_f * j as f64 / n as f64;
-                let va = eq2(coefficients, tau)[0];
+                let va = speed_at(tau);
                 let (_, p1, _) = path(tau);
                 let unit = p1.map(|c| c / norm(p1));
                 let rate = norm(p1) / ground_speed(unit, va, w);
@@ -112,7 +156,7 @@ pub fn sample(problem: &Problem, u: &UavPlan) -> Vec<Sample> {
                         let s = a + (b - a) * i as f64 / m as f64;
                         let (_, q1, _) = path(s);
                         let uq = q1.map(|c| c / norm(q1));
-                        sum += norm(q1) / ground_speed(uq, eq2(coefficients, s)[0], w);
+                        sum += norm(q1) / ground_speed(uq, speed_at(s), w);
                     }
                     t += sum * (b - a) / m as f64;
                 }
