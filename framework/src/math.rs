@@ -85,6 +85,11 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 
 /// Wraps an angle to (−π, π].
 pub fn wrap_pi(a: f64) -> f64 {
+    // Inside (−π, π) the remainder is `a` itself (the nearest multiple of 2π is 0
+    // and the remainder is exact): the same bits, without the call.
+    if a > -PI && a < PI {
+        return a;
+    }
     let r = libm::remainder(a, TAU);
     if r <= -PI { r + TAU } else { r }
 }

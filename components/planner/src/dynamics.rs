@@ -494,8 +494,9 @@ impl Model {
                 (v[0], v[1])
             },
             |tau| speed.eval1(tau)[0],
+            // The search never reads it: its coefficients only for the report.
             || SpeedProfile::Polynomial {
-                coefficients: speed.coefficients(),
+                coefficients: if angles { speed.coefficients() } else { Vec::new() },
             },
             angles,
         )

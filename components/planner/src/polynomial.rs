@@ -208,10 +208,10 @@ impl ReferenceFunction {
     pub fn eval2(&self, tau: f64) -> [f64; 3] {
         let s = tau / self.tau_f;
         let (mut p0, mut p1, mut p2) = (0.0, 0.0, 0.0);
-        for k in (0..=self.degree).rev() {
+        for &b in self.b[..=self.degree].iter().rev() {
             p2 = p2 * s + p1;
             p1 = p1 * s + p0;
-            p0 = p0 * s + self.b[k];
+            p0 = p0 * s + b;
         }
         let inv = 1.0 / self.tau_f;
         [p0, p1 * inv, 2.0 * p2 * inv * inv]
@@ -222,9 +222,9 @@ impl ReferenceFunction {
     pub fn eval1(&self, tau: f64) -> [f64; 2] {
         let s = tau / self.tau_f;
         let (mut p0, mut p1) = (0.0, 0.0);
-        for k in (0..=self.degree).rev() {
+        for &b in self.b[..=self.degree].iter().rev() {
             p1 = p1 * s + p0;
-            p0 = p0 * s + self.b[k];
+            p0 = p0 * s + b;
         }
         [p0, p1 * (1.0 / self.tau_f)]
     }
@@ -234,11 +234,11 @@ impl ReferenceFunction {
     pub fn eval(&self, tau: f64) -> [f64; 4] {
         let s = tau / self.tau_f;
         let (mut p0, mut p1, mut p2, mut p3) = (0.0, 0.0, 0.0, 0.0);
-        for k in (0..=self.degree).rev() {
+        for &b in self.b[..=self.degree].iter().rev() {
             p3 = p3 * s + p2;
             p2 = p2 * s + p1;
             p1 = p1 * s + p0;
-            p0 = p0 * s + self.b[k];
+            p0 = p0 * s + b;
         }
         // After the loop p1 = p′(s), p2 = p″(s)/2!, p3 = p‴(s)/3! (the Taylor coefficients at s).
         let inv = 1.0 / self.tau_f;
