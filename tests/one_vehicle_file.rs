@@ -117,6 +117,11 @@ fn another_airframe_is_one_file_and_one_line_of_the_include() {
     );
     let m = model(&g).unwrap();
     assert_eq!(param(&m, "uav/airframe", "mass_kg"), 12.0);
+    // Named relative to the working folder too (the include's file is resolved
+    // against the including graph's folder, not the subgraph's).
+    let rel = g.strip_prefix(root()).unwrap();
+    assert!(rel.is_relative());
+    assert_eq!(param(&model(rel).unwrap(), "uav/engine", "thrust_max_n"), 48.0);
     assert_eq!(param(&m, "uav/engine", "thrust_max_n"), 48.0);
     let ap = &m.blocks[m.block("uav/autopilot").unwrap()].params;
     let model_part = &ap[ap.find("model:").unwrap()..];

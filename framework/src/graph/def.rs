@@ -170,6 +170,9 @@ pub struct GraphDef {
     /// Named files its parameter files refer to as `@name`, relative to `base_dir`
     /// ([`super::file::ParamsFiles`]).
     pub files: BTreeMap<String, Located<String>>,
+    /// Named files an including graph pointed elsewhere: already resolved
+    /// against that graph's folder (they win over `files`).
+    pub replaced_files: BTreeMap<String, PathBuf>,
     /// The folder relative paths in this graph are resolved against.
     pub base_dir: PathBuf,
     /// Where this graph was written, for messages: a file, or `(built in Rust)`.

@@ -348,6 +348,7 @@ pub fn read_def(sources: &Sources, file_idx: usize) -> Result<GraphDef, Error> {
             })
             .collect(),
         files: located_files(src, &file.files),
+        replaced_files: BTreeMap::new(),
         base_dir: src.path.parent().map(std::path::Path::to_path_buf).unwrap_or_default(),
         place: src.display_path(),
     })

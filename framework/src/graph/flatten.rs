@@ -1036,7 +1036,7 @@ fn leaf_of(
 /// each resolved against the including graph's folder.
 fn with_files(mut sub: GraphDef, entry: &EntryDef, def: &GraphDef, path: &str) -> Result<GraphDef, Error> {
     for (name, f) in &entry.files {
-        let Some(slot) = sub.files.get_mut(name) else {
+        if !sub.files.contains_key(name) {
             let declared: Vec<&str> = sub.files.keys().map(String::as_str).collect();
             return Err(Error::UnknownName {
                 loc: Some(f.loc.clone()),
@@ -1049,11 +1049,9 @@ fn with_files(mut sub: GraphDef, entry: &EntryDef, def: &GraphDef, path: &str) -
                     }
                 ),
             });
-        };
-        *slot = Located {
-            value: def.base_dir.join(&f.value).display().to_string(),
-            loc: f.loc.clone(),
-        };
+        }
+        sub.replaced_files
+            .insert(name.clone(), normalise(&def.base_dir.join(&f.value)));
     }
     Ok(sub)
 }
@@ -1093,7 +1091,10 @@ fn params_file_layer(
                     ),
                 });
             };
-            def.base_dir.join(&f.value)
+            def.replaced_files
+                .get(name)
+                .cloned()
+                .unwrap_or_else(|| def.base_dir.join(&f.value))
         }
         None => def.base_dir.join(file),
     };
