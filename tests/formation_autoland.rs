@@ -75,6 +75,21 @@ fn every_uav_of_a_calm_formation_lands_in_its_slot() {
     }
 }
 
+/// Each of the `n` UAVs at the top within 1 s of the last slot it was given, and
+/// in the net.
+fn every_uav_in_its_slot_and_captured(r: &serde_json::Value, n: usize) {
+    for k in 1..=n {
+        let error = result_num(r, "planner", &format!("uav{k}.slot_error_s"));
+        assert!(error.abs() <= 1.0, "uav{k} {error} s off its slot");
+        assert_eq!(
+            r[format!("net{k}")]["impact.captured"],
+            true,
+            "uav{k} {}",
+            r[format!("net{k}")]
+        );
+    }
+}
+
 #[test]
 fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
     // The calm 3-UAV formation with a 3 s radio outage at t = 160 s, while uav1 (first
@@ -103,16 +118,7 @@ fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
     let (s1, s2, s3) = (slot(1), slot(2), slot(3));
     assert!((s2 - s3 - 30.0).abs() < 1e-6, "{s2} {s3}");
     assert!((s1 - s2 - 30.0).abs() < 1e-6, "{s1} {s2}");
-    for k in 1..=3 {
-        let error = result_num(&r, "planner", &format!("uav{k}.slot_error_s"));
-        assert!(error.abs() <= 1.0, "uav{k} {error} s off its slot");
-        assert_eq!(
-            r[format!("net{k}")]["impact.captured"],
-            true,
-            "uav{k} {}",
-            r[format!("net{k}")]
-        );
-    }
+    every_uav_in_its_slot_and_captured(&r, 3);
     // uav1 lands last, after the go-around, and stays clear of the others.
     assert!(result_num(&r, "net1", "impact.time_s") > result_num(&r, "net2", "impact.time_s"));
     let least = result_num(&r, "sep", "least_m");
@@ -158,16 +164,7 @@ fn a_uav_heard_late_is_added_by_a_re_plan() {
         slot3 >= last + 30.0 - 1e-6,
         "uav3's slot {slot3} s, the last before {last} s"
     );
-    for k in 1..=3 {
-        let error = result_num(&r, "planner", &format!("uav{k}.slot_error_s"));
-        assert!(error.abs() <= 1.0, "uav{k} {error} s off its slot");
-        assert_eq!(
-            r[format!("net{k}")]["impact.captured"],
-            true,
-            "uav{k} {}",
-            r[format!("net{k}")]
-        );
-    }
+    every_uav_in_its_slot_and_captured(&r, 3);
     let least = result_num(&r, "sep", "least_m");
     assert!(least >= 50.0, "least separation {least} m ({})", r["sep"]["least_pair"]);
 }

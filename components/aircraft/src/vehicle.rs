@@ -21,19 +21,15 @@ pub const SILVER_FOX: &str = include_str!("../../../models/vehicles/silver_fox.r
 /// The text of section `name` of a vehicle file `text` (a field of its top-level
 /// struct).
 pub fn section<'a>(text: &'a str, name: &str) -> Result<&'a str, String> {
+    if let Some(e) = params::find_entry(text, name) {
+        return Ok(e.value);
+    }
     let split = params::split(text).map_err(|e| format!("a vehicle file: {e} (at byte {})", e.offset))?;
-    split
-        .entries
-        .iter()
-        .find(|e| e.key == name)
-        .map(|e| e.value)
-        .ok_or_else(|| {
-            let have: Vec<&str> = split.entries.iter().map(|e| e.key).collect();
-            format!(
-                "a vehicle file has no section `{name}`; its sections: {}",
-                have.join(", ")
-            )
-        })
+    let have: Vec<&str> = split.entries.iter().map(|e| e.key).collect();
+    Err(format!(
+        "a vehicle file has no section `{name}`; its sections: {}",
+        have.join(", ")
+    ))
 }
 
 fn parse<T: DeserializeOwned>(text: &str, name: &str) -> Result<T, String> {
@@ -55,7 +51,7 @@ impl Vehicle {
     pub fn parse(text: &str) -> Result<Vehicle, String> {
         let airframe: PointMassParams = parse(text, "airframe")?;
         let engine: EngineParams = parse(text, "engine")?;
-        let autopilot = autopilot_text(text)?;
+        let autopilot = with_model(text, &airframe, &engine)?;
         let autopilot = shipland_framework::graph::file::ron_options()
             .from_str(&autopilot)
             .map_err(|e| format!("section `autopilot` of a vehicle file: {e}"))?;
@@ -89,7 +85,13 @@ pub fn model_of(airframe: &PointMassParams, engine: &EngineParams) -> AutopilotM
 pub fn autopilot_text(text: &str) -> Result<String, String> {
     let airframe: PointMassParams = parse(text, "airframe")?;
     let engine: EngineParams = parse(text, "engine")?;
-    let m = model_of(&airframe, &engine);
+    with_model(text, &airframe, &engine)
+}
+
+/// The `autopilot` section of vehicle file `text` with `model` from `airframe`
+/// and `engine` (its parsed sections).
+fn with_model(text: &str, airframe: &PointMassParams, engine: &EngineParams) -> Result<String, String> {
+    let m = model_of(airframe, engine);
     let loops = section(text, "autopilot")?.trim_end();
     let inner = loops
         .strip_suffix(')')

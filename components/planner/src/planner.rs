@@ -197,11 +197,10 @@ impl<'p> Planner<'p> {
         })
     }
 
-    /// Holding orbits of UAV `i` for `duration_s` where it starts (`spec`'s bank,
-    /// its start airspeed, turning away from the other UAVs' starts): what the plan
-    /// reports, their samples (every 10° of heading, and the end), and the leg it
-    /// then flies.
-    fn hold_for(&self, i: usize, duration_s: f64, spec: &Hold) -> (HoldPlan, Vec<Node>, Leg) {
+    /// `orbits` holding orbits of UAV `i` where it starts (`spec`'s bank, its start
+    /// airspeed, turning away from the other UAVs' starts): what the plan reports,
+    /// their samples (every 10° of heading), and the leg it then flies.
+    fn hold_for(&self, i: usize, orbits: usize, spec: &Hold) -> (HoldPlan, Vec<Node>, Leg) {
         let u = &self.problem.uavs[i];
         let leg = &self.legs[i];
         let w = self.problem.wind_mps;
@@ -243,12 +242,10 @@ impl<'p> Planner<'p> {
             let vg = [va * cm + w[0], va * sm + w[1], w[2]];
             (p, vg, mu)
         };
-        const PER_ORBIT: f64 = 36.0;
-        let dt = period / PER_ORBIT;
-        let count = (duration_s / dt).ceil() as usize;
-        let nodes: Vec<Node> = (0..=count)
+        const PER_ORBIT: usize = 36;
+        let nodes: Vec<Node> = (0..=PER_ORBIT * orbits)
             .map(|j| {
-                let t = (j as f64 * dt).min(duration_s);
+                let t = period * j as f64 / PER_ORBIT as f64;
                 let (p, vg, mu) = at(t);
                 Node {
                     tau_m: 0.0,
@@ -268,7 +265,7 @@ impl<'p> Planner<'p> {
                 }
             })
             .collect();
-        let exit_s = duration_s;
+        let exit_s = period * orbits as f64;
         let (p, vg, mu_exit) = at(exit_s);
         let h = math::hypot(vg[0], vg[1]);
         // The ground track's curvature as the orbits leave it (positive left).
@@ -289,7 +286,7 @@ impl<'p> Planner<'p> {
             ..leg.clone()
         };
         let plan = HoldPlan {
-            orbits: (exit_s / period).round() as usize,
+            orbits,
             bank_deg: (-s * phi).to_degrees(),
             airspeed_mps: va,
             period_s: period,
@@ -312,13 +309,10 @@ impl<'p> Planner<'p> {
         if est_first <= 0.0 {
             return;
         }
-        let va = self.problem.uavs[i].airspeed_mps;
-        let period = 2.0 * core::f64::consts::PI * va / (G * math::tan(spec.bank_deg.to_radians()));
         for n in (1..=spec.max_orbits).rev() {
-            let t = n as f64 * period;
-            let (plan, nodes, leg) = self.hold_for(i, t, &spec);
+            let (plan, nodes, leg) = self.hold_for(i, n, &spec);
             let direct = first_s * estimate_of(&leg).0 / est_first;
-            if t + direct + spec.slack_s <= slot {
+            if plan.exit_s + direct + spec.slack_s <= slot {
                 self.estimates[i] = estimate_of(&leg);
                 self.legs[i] = leg;
                 self.holds[i] = Some((plan, nodes));

@@ -433,15 +433,12 @@ pub fn resolve_vehicle(
 ) -> Result<String, PlanError> {
     // Found without parsing the rest (a syntax error later in the file is then
     // reported at its own place).
-    let Some((value_start, value)) = definition_in(text) else {
+    let Some(entry) = shipland_framework::graph::params::find_entry(text, "vehicle") else {
         return Ok(text.to_string());
     };
-    let entry = shipland_framework::graph::params::Entry {
-        key: "vehicle",
-        key_start: value_start,
-        value,
-        value_start,
-    };
+    if !entry.value.trim_start().starts_with("Definition") {
+        return Ok(text.to_string());
+    }
     let (line, column) = {
         let before = &text[..entry.value_start];
         (
@@ -472,78 +469,6 @@ pub fn resolve_vehicle(
         "\n".repeat(lines),
         &text[end..]
     ))
-}
-
-/// Where `vehicle: Definition( … )` is in problem text: the byte offset of
-/// `Definition` and the value up to its closing bracket (strings and `//`
-/// comments skipped).
-fn definition_in(text: &str) -> Option<(usize, &str)> {
-    let b = text.as_bytes();
-    let mut i = 0;
-    let mut depth = 0usize;
-    while i < b.len() {
-        match b[i] {
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                while i < b.len() && b[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'"' => {
-                i += 1;
-                while i < b.len() && b[i] != b'"' {
-                    i += if b[i] == b'\\' { 2 } else { 1 };
-                }
-            }
-            b'(' | b'[' | b'{' => depth += 1,
-            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
-            // A key of the top-level struct.
-            b'v' if depth == 1 && text[i..].starts_with("vehicle") && (i == 0 || !is_ident(b[i - 1])) => {
-                let rest = text[i + "vehicle".len()..].trim_start();
-                let rest = rest.strip_prefix(':')?.trim_start();
-                if !rest.starts_with("Definition") {
-                    return None;
-                }
-                let start = text.len() - rest.len();
-                let open = start + rest.find('(')?;
-                let mut d = 0usize;
-                let mut j = open;
-                while j < b.len() {
-                    match b[j] {
-                        b'"' => {
-                            j += 1;
-                            while j < b.len() && b[j] != b'"' {
-                                j += if b[j] == b'\\' { 2 } else { 1 };
-                            }
-                        }
-                        b'/' if b.get(j + 1) == Some(&b'/') => {
-                            while j < b.len() && b[j] != b'\n' {
-                                j += 1;
-                            }
-                            continue;
-                        }
-                        b'(' => d += 1,
-                        b')' => {
-                            d -= 1;
-                            if d == 0 {
-                                return Some((start, &text[start..=j]));
-                            }
-                        }
-                        _ => {}
-                    }
-                    j += 1;
-                }
-                return None;
-            }
-            _ => {}
-        }
-        i += 1;
-    }
-    None
-}
-
-fn is_ident(c: u8) -> bool {
-    c.is_ascii_alphanumeric() || c == b'_'
 }
 
 impl Problem {

@@ -1107,11 +1107,11 @@ fn params_file_layer(
     let src = match section {
         None => whole,
         Some(name) => {
-            let split = params::split(&text).map_err(|e| Error::Syntax {
-                loc: ctx.sources.loc_of(&whole.origin.shifted(e.offset)),
-                message: e.message,
-            })?;
-            let Some(e) = split.entries.iter().find(|e| e.key == name) else {
+            let Some(e) = params::find_entry(&text, name) else {
+                let split = params::split(&text).map_err(|e| Error::Syntax {
+                    loc: ctx.sources.loc_of(&whole.origin.shifted(e.offset)),
+                    message: e.message,
+                })?;
                 let have: Vec<&str> = split.entries.iter().map(|e| e.key).collect();
                 return Err(bad(format!(
                     "params_file `{}`: {} has no section `{name}`{}; its sections: {}",

@@ -229,6 +229,20 @@ impl<'a> Scanner<'a> {
 /// Splits `text`, a RON struct `(a: 1, b: X(2))`, named struct `Name(..)` or map
 /// `{"a": 1}`, into its entries. Values are left as text.
 pub fn split(text: &str) -> Result<Split<'_>, SplitError> {
+    split_until(text, None)
+}
+
+/// The entry `key` of a RON struct or map `text`, read up to it only: text after
+/// it need not be valid (a file whose later part holds a syntax error still gives
+/// its earlier entries). None if the text is not a struct or map up to there, or
+/// has no such entry.
+pub fn find_entry<'a>(text: &'a str, key: &str) -> Option<Entry<'a>> {
+    let split = split_until(text, Some(key)).ok()?;
+    split.entries.into_iter().find(|e| e.key == key)
+}
+
+/// [`split`], stopping after the entry `stop_at` when there is one.
+fn split_until<'a>(text: &'a str, stop_at: Option<&str>) -> Result<Split<'a>, SplitError> {
     let mut sc = Scanner {
         s: text,
         b: text.as_bytes(),
@@ -296,6 +310,9 @@ pub fn split(text: &str) -> Result<Split<'_>, SplitError> {
             value: &text[value_start..value_end],
             value_start,
         });
+        if stop_at == Some(key) {
+            return Ok(Split { name, open, entries });
+        }
         if sc.peek() == Some(b',') {
             sc.i += 1;
         }
@@ -528,6 +545,17 @@ pub fn merge(base: &str, origin: &Origin, overrides: &[Override]) -> Result<Para
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_entry_is_found_without_the_text_after_it() {
+        let text = "(a: 1, vehicle: Definition(file: \"x.ron\"), b: (2, c: 3)";
+        assert!(split(text).is_err(), "b's bracket is not closed");
+        let e = find_entry(text, "vehicle").unwrap();
+        assert_eq!(e.value, "Definition(file: \"x.ron\")");
+        assert_eq!(&text[e.value_start..e.value_start + e.value.len()], e.value);
+        assert!(find_entry(text, "b").is_none(), "at the error");
+        assert!(find_entry("(a: 1)", "b").is_none());
+    }
     use proptest::prelude::*;
 
     fn keys<'a>(s: &Split<'a>) -> Vec<(&'a str, &'a str)> {

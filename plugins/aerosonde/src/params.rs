@@ -257,8 +257,7 @@ pub const AEROSONDE: &str = include_str!("../../../models/vehicles/aerosonde.ron
 
 /// Section `name` of the shipped vehicle file (a field of its top-level struct).
 pub fn shipped_section(name: &str) -> String {
-    shipland_framework::graph::params::split(AEROSONDE)
-        .ok()
-        .and_then(|s| s.entries.iter().find(|e| e.key == name).map(|e| e.value.to_string()))
+    shipland_framework::graph::params::find_entry(AEROSONDE, name)
+        .map(|e| e.value.to_string())
         .unwrap_or_else(|| unreachable!("the shipped models/vehicles/aerosonde.ron has a section `{name}`"))
 }
