@@ -493,7 +493,6 @@ impl Model {
                 let v = speed.eval2(tau);
                 (v[0], v[1])
             },
-            |tau| speed.eval1(tau)[0],
             // The search never reads it: its coefficients only for the report.
             || SpeedProfile::Polynomial {
                 coefficients: if angles { speed.coefficients() } else { Vec::new() },
@@ -517,20 +516,18 @@ impl Model {
             tau_f_m: tau_f,
         };
         let at = |tau: f64| profile.plateau_at(tau).unwrap_or((leg.airspeed0, 0.0));
-        self.fly_inverse(leg, path, tau_f, at, |tau| at(tau).0, || profile.clone(), angles)
+        self.fly_inverse(leg, path, tau_f, at, || profile.clone(), angles)
     }
 
-    /// Flies a speed law given as V(τ): `v2` gives (V, dV/dτ), `v0` V alone;
+    /// Flies a speed law given as V(τ): `v2` gives (V, dV/dτ);
     /// `profile` says what it was, for the plan. Thrust and throttle by inverse
     /// dynamics.
-    #[expect(clippy::too_many_arguments, reason = "the leg, its path and its speed law")]
     fn fly_inverse(
         &self,
         leg: &Leg,
         path: [ReferenceFunction; 3],
         tau_f: f64,
         v2: impl Fn(f64) -> (f64, f64),
-        v0: impl Fn(f64) -> f64,
         profile: impl FnOnce() -> SpeedProfile,
         angles: bool,
     ) -> Flown {
@@ -539,36 +536,33 @@ impl Model {
         let dtau = tau_f / (n - 1) as f64;
         let mut nodes = Vec::with_capacity(n);
         let mut nus = Vec::with_capacity(n);
+        // dt/dτ = 1/λ = |x′|/V_g and ds/dτ = |x′| at each sample, for the quadrature.
+        let mut rates = Vec::with_capacity(n);
+        let mut speeds = Vec::with_capacity(n);
         let mut trouble: f64 = 0.0;
-        let mut time = leg.t0_s;
-        let mut length = 0.0;
-        let mut prev_rate = 0.0;
-        let mut prev_speed = 0.0;
         for j in 0..n {
             let tau = if j + 1 == n { tau_f } else { j as f64 * dtau };
             let (p, p1, p2) = Self::eval_path(&path, tau);
             let v = v2(tau);
             let kin = self.kinematics(p1, p2, v.0, Rate::PerTau(v.1));
             trouble = trouble.max(kin.trouble);
-            let sp = norm(p1);
-            if j > 0 {
-                // Simpson on dt/dτ = |x′|/V_g and on ds/dτ = |x′|.
-                let mid = tau - 0.5 * dtau;
-                let m1 = Self::eval_tangent(&path, mid);
-                let vm = v0(mid);
-                let msp = norm(m1);
-                let (vg_mid, _, _, t_mid) = self.ground_speed(scale(m1, 1.0 / msp), vm);
-                trouble = trouble.max(t_mid);
-                let rate = 1.0 / kin.lambda;
-                time += dtau / 6.0 * (prev_rate + 4.0 * msp / vg_mid + rate);
-                length += dtau / 6.0 * (prev_speed + 4.0 * msp + sp);
-            }
-            prev_rate = 1.0 / kin.lambda;
-            prev_speed = sp;
+            rates.push(1.0 / kin.lambda);
+            speeds.push(norm(p1));
             let inv = self.inverse_with(kin.ground_velocity, kin.accel, p[2], angles);
             let thrust = self.v.mass_kg * G * inv.n_x + inv.drag;
             nus.push(thrust.signum() * math::sqrt(thrust.abs() / self.v.thrust_max_n));
-            nodes.push(self.node(tau, time, p, &kin, &inv, thrust, 0.0));
+            nodes.push(self.node(tau, leg.t0_s, p, &kin, &inv, thrust, 0.0));
+        }
+        // Time and length by Simpson over each node, its midpoint and the next node
+        // (n − 1 is even); a midpoint's time by the same parabola up to it,
+        // ∫₀ʰ = h/12 (5 r₀ + 8 r₁ − r₂).
+        let mut length = 0.0;
+        for k in (2..n).step_by(2) {
+            let (r0, r1, r2) = (rates[k - 2], rates[k - 1], rates[k]);
+            let t0 = nodes[k - 2].time_s;
+            nodes[k - 1].time_s = t0 + dtau / 12.0 * (5.0 * r0 + 8.0 * r1 - r2);
+            nodes[k].time_s = t0 + dtau / 3.0 * (r0 + 4.0 * r1 + r2);
+            length += dtau / 3.0 * (speeds[k - 2] + 4.0 * speeds[k - 1] + speeds[k]);
         }
         // δT = ν + t_δ ν̇, ν̇ by differences in time (central inside, one-sided at the ends).
         let mut fuel = 0.0;
@@ -858,5 +852,74 @@ mod tests {
             .sum::<f64>()
             / n as f64;
         assert!((mean_square(nu0, d, r) - q).abs() < 1e-9);
+    }
+}
+
+#[cfg(test)]
+mod quadrature_tests {
+    use super::*;
+
+    /// The time and length of a leg by Simpson over the nodes (midpoints as the
+    /// middle points) are those of a 32 times finer quadrature to within 1 ms and
+    /// 1 cm over a 230 s, 3.3 km curved leg in wind (measured: 0.21 ms, 6 mm;
+    /// with Simpson over each sample and its own midpoint, which cost 15 % of the
+    /// search's time, 0.013 ms): a thousandth of the ±1 s slot tolerance.
+    #[test]
+    fn the_leg_s_time_and_length_do_not_depend_on_the_node_count() {
+        let text = include_str!("../../../models/planning/formation_3uav_problem.ron");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planning/formation_3uav_problem.ron"
+        );
+        // In the problem's wind (10 m/s from ahead), so that 1/V_g varies.
+        let p = crate::Problem::from_ron_str(text, path).unwrap();
+        let coarse = Model::new(&p).unwrap();
+        let mut fine = coarse.clone();
+        fine.nodes = 32 * (coarse.nodes - 1) + 1;
+        let (start, end) = ([-3400.0, 0.0, 100.0], [-397.8, 0.0, 51.8]);
+        let g6 = 6f64.to_radians();
+        let leg = Leg {
+            name: "uav1".into(),
+            start,
+            tangent0: [1.0, 0.0, 0.0],
+            left0: [0.0, 1.0, 0.0],
+            airspeed0: 25.0,
+            nu0: 0.5,
+            end,
+            tangent_f: [g6.cos(), 0.0, -g6.sin()],
+            airspeed_f: 20.0,
+            airspeed_rate_f: 0.0,
+            distance: norm(sub(end, start)),
+            kappa_ref: G * 30f64.to_radians().tan() / (25.0 * 25.0),
+            follow_on_m: 0.0,
+            t0_s: 0.0,
+            kappa0: None,
+        };
+        // A curved path (κ0, the free coefficients) and a varying speed.
+        let mut x = vec![1.05, 0.4];
+        x.extend((2..coarse.parameters_per_uav()).map(|k| if k % 2 == 0 { 0.3 } else { -0.2 }));
+        let (a, b) = (coarse.fly(&leg, &x, true), fine.fly(&leg, &x, true));
+        let (ta, tb) = (a.samples.last().unwrap().time_s, b.samples.last().unwrap().time_s);
+        assert!((ta - tb).abs() < 1e-3, "time {ta} s against {tb} s");
+        assert!(
+            (a.length_m - b.length_m).abs() < 1e-2,
+            "length {} against {}",
+            a.length_m,
+            b.length_m
+        );
+        // Every sample's time, against the fine quadrature's at the same τ (a
+        // midpoint's by a third-order rule: up to 1.4 ms, where the start's turn
+        // changes dt/dτ fastest).
+        let mut worst: f64 = 0.0;
+        for (k, s) in a.samples.iter().enumerate() {
+            let f = &b.samples[32 * k];
+            assert!((s.tau_m - f.tau_m).abs() < 1e-6 * leg.distance);
+            worst = worst.max((s.time_s - f.time_s).abs());
+        }
+        assert!(worst < 5e-3, "a sample's time is {worst} s off");
+        eprintln!(
+            "time {ta} against {tb} s; length {} against {} m; worst sample {worst} s",
+            a.length_m, b.length_m
+        );
     }
 }
