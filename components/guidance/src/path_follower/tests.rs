@@ -6,6 +6,7 @@
 //! receivers do; its barometer is exact. So whatever error is left is the
 //! guidance's own.
 
+use crate::control::G;
 use crate::geometry;
 use crate::net_impact::crossing;
 use crate::reference::ReferencePoint;
@@ -36,6 +37,9 @@ struct Sim {
     /// Added to the fixes while the UAV is on its first approach within this
     /// distance of the net (a fault of the fixes, to be waved off).
     fix_fault: Option<(f64, Vector3<f64>)>,
+    /// Added to the turn rate flown [rad/s]: what a roll error δφ of the UAV's
+    /// attitude estimate makes, g tan δφ / V.
+    turn_bias: f64,
 }
 
 const SUB: f64 = 0.001;
@@ -57,6 +61,7 @@ impl Sim {
             plan: None,
             telemetry: false,
             fix_fault: None,
+            turn_bias: 0.0,
         }
     }
 
@@ -115,8 +120,8 @@ impl Sim {
                 self.r = r_cmd + (self.r - r_cmd) * a;
                 self.h_dot = c_cmd + (self.h_dot - c_cmd) * b;
             }
-            let mid = self.mu + 0.5 * SUB * self.r;
-            self.mu += SUB * self.r;
+            let mid = self.mu + 0.5 * SUB * (self.r + self.turn_bias);
+            self.mu += SUB * (self.r + self.turn_bias);
             let v = self.airspeed;
             let velocity = Vector3::new(
                 v * math::cos(mid) + self.wind[0],
@@ -165,17 +170,39 @@ fn a_uav_off_the_line_flies_to_the_top_and_down_the_glideslope_into_the_net() {
     // The paper's start (700 m from and 100 m above the net, here 100 m to
     // starboard), the net moving East at 10 m/s. Noise-free: the transients of
     // segment 1 and of the capture decay (ζω ≥ 0.18 /s over 40 s on the
-    // glideslope: below 1e-3 of their metres) and the integrators' slow modes
-    // are held small by their band; 1 cm covers what the discrete steps leave
-    // (≈ 1 mm).
+    // glideslope: below 1e-3 of their metres); what is left laterally is the
+    // integrator's slow mode (pole 0.05 rad/s) from the last 2 m of the
+    // capture, inside its band (wide enough to trim the AHRS's roll bias, see
+    // models/guidance/path_follower.ron): 2 cm here, 5 cm the bound; vertically
+    // 1 cm covers what the discrete steps leave (≈ 1 mm).
     let mut sim = Sim::new("()", [-45.0 - 692.82, -100.0, 109.0], 0.0, 10.0, [0.0, 0.0]);
     let (lat, ver) = sim.fly_to_the_net(200.0);
     eprintln!("kinematic UAV: impact lateral {lat} m, vertical {ver} m");
     assert!(
-        lat.abs() < 0.01 && ver.abs() < 0.01,
+        lat.abs() < 0.05 && ver.abs() < 0.01,
         "impact at lateral {lat} m, vertical {ver} m"
     );
     assert!(sim.h.output("cut").unwrap() == &Value::Bool(true));
+}
+
+#[test]
+fn the_integrator_trims_the_turn_of_a_roll_error() {
+    // A roll error of 1° (2σ of the shipped AHRS's) turns the UAV at
+    // g tan 1° / V ≈ 0.0086 rad/s more than commanded. The lateral loop alone
+    // holds it 1.4 m off the line, outside a 0.5 m band, where that integrator
+    // never runs; within the shipped 2 m band the integrator trims it over
+    // segment 1 and the glideslope (to 0.11 m at the net).
+    let bias = G * math::tan(1f64.to_radians()) / 20.0;
+    let fly = |params: &str| {
+        let mut sim = Sim::new(params, [-45.0 - 692.82, -100.0, 109.0], 0.0, 10.0, [0.0, 0.0]);
+        sim.turn_bias = bias;
+        sim.fly_to_the_net(200.0).0
+    };
+    let shipped = fly("()");
+    let narrow = fly("(lateral: (integral_band_m: 0.5))");
+    eprintln!("roll error 1°: impact lateral {shipped} m (band 2 m), {narrow} m (band 0.5 m)");
+    assert!(shipped.abs() < 0.2, "with the shipped band: {shipped} m off");
+    assert!(narrow.abs() > 0.6, "with a 0.5 m band: {narrow} m off");
 }
 
 #[test]
@@ -184,12 +211,13 @@ fn a_steady_crosswind_leaves_no_error_at_the_net() {
     // The lines are followed relative to the net and the tracker turns the air
     // velocity, not the ground velocity, so the wind leaves no bias (the
     // kinematic UAV here keeps its airspeed after the cut; the real one does not,
-    // see the crate's end-to-end test).
+    // see the crate's end-to-end test). Laterally the bound is the
+    // integrator's slow mode from the capture (above): 4 cm here.
     let mut sim = Sim::new("()", [-45.0 - 692.82, 60.0, 109.0], 0.0, 10.0, [0.0, 7.0]);
     let (lat, ver) = sim.fly_to_the_net(200.0);
     eprintln!("kinematic UAV: impact lateral {lat} m, vertical {ver} m");
     assert!(
-        lat.abs() < 0.01 && ver.abs() < 0.01,
+        lat.abs() < 0.05 && ver.abs() < 0.01,
         "impact at lateral {lat} m, vertical {ver} m"
     );
 }
