@@ -20,7 +20,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use shipland_framework::check;
 use shipland_framework::component::{
-    Builder, Component, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
+    Builder, Component, FinishCtx, InputPort, LogLevel, OutputCtx, OutputPort, StepError, UpdateCtx, Vec3,
 };
 use shipland_framework::math;
 use shipland_framework::registry::Kind;
@@ -37,6 +37,14 @@ pub struct NetImpactParams {
     /// The net's height H, the ship's `net.height_m`.
     #[schemars(extend("unit" = "m", "range" = "(0, 100]"))]
     pub net_height_m: f64,
+    /// Half the ship's width at the net: a crossing of the net's plane farther to
+    /// the side than this plus half the UAV's span passes beside the hull.
+    #[schemars(extend("unit" = "m", "range" = "(0, 1000]"))]
+    pub clear_half_width_m: f64,
+    /// Height above the net's centre over everything on the ship: a crossing
+    /// higher than this plus half the UAV's span passes over it.
+    #[schemars(extend("unit" = "m", "range" = "(0, 1000]"))]
+    pub clear_height_m: f64,
 }
 
 /// One step's geometry: the UAV relative to the net, in {U} and in net axes.
@@ -73,6 +81,8 @@ struct ImpactState {
     closest: Option<(f64, f64)>,
     /// The UAV's span at the last update [m], for the results at `finish`.
     span: Option<f64>,
+    /// Crossings of the net's plane clear of the ship so far.
+    passes: u32,
 }
 
 /// Kind `net_impact`: where and how the UAV meets the moving net.
@@ -114,7 +124,13 @@ struct ImpactState {
 /// true, `impact.captured` false, its closest approach to the net's centre
 /// `impact.closest_approach_m` (and as `impact.error_m`, so that campaigns count
 /// it as a miss of that size) and when it was (`impact.closest_approach_time_s`).
-/// A crossing outside the net is an impact, not captured, with its coordinates.
+/// A crossing outside the net is an impact, not captured, with its coordinates,
+/// unless it is clear of the ship: farther to the side than `clear_half_width_m`
+/// (half the ship's beam) plus half the span, or higher than `clear_height_m`
+/// plus half the span. Such a crossing (a go-around's turn in a tailwind carries
+/// the UAV past the net's plane well beside or above the ship) is a **pass**: it
+/// is logged, counted (`impact.passes`), and the block keeps watching for the
+/// crossing that meets the ship.
 ///
 /// # Results (`summary.json`: `results.<path>.impact.*`)
 /// At the crossing: `error_m` (√(lateral² + vertical²)), `lateral_m`,
@@ -122,7 +138,7 @@ struct ImpactState {
 /// (false), `crashed` (false), `net_width_m`, `net_height_m`, `wing_span_m`. At
 /// `finish` with no crossing: `error_m`, `captured` (false), `missed_plane` (true),
 /// `closest_approach_m`, `closest_approach_time_s`, `crashed`, `net_width_m`,
-/// `net_height_m`, `wing_span_m`.
+/// `net_height_m`, `wing_span_m`. At `finish` in either case: `passes`.
 ///
 /// # Ports
 /// | port | type | unit | rate | feedthrough |
@@ -165,6 +181,8 @@ struct ImpactState {
 pub struct NetImpact {
     width: f64,
     height: f64,
+    /// `clear_half_width_m`, `clear_height_m`.
+    clear: (f64, f64),
     state: ImpactState,
     inputs: Inputs,
     outputs: Outputs,
@@ -202,6 +220,7 @@ impl Kind for NetImpact {
         // The schema checked every number against its range; the UAV's span is
         // checked against the width when it arrives (`span`).
         let (width, height) = (p.net_width_m, p.net_height_m);
+        let clear = (p.clear_half_width_m, p.clear_height_m);
         let inputs = Inputs {
             position: b.input::<Vec3>("position", "m", "the UAV's true position in {U}"),
             net_center: b.input::<Vec3>("net_center", "m", "the net's true centre in {U}"),
@@ -242,12 +261,14 @@ impl Kind for NetImpact {
         Ok(Box::new(NetImpact {
             width,
             height,
+            clear,
             state: ImpactState {
                 previous: None,
                 impact: None,
                 crashed: false,
                 closest: None,
                 span: None,
+                passes: 0,
             },
             inputs,
             outputs,
@@ -336,6 +357,12 @@ impl NetImpact {
     }
 
     /// The crossing between the stored sample and `now`, unless one was seen already.
+    /// Whether crossing `c` of a UAV of span `span` is clear of the ship.
+    fn passes_clear(&self, c: &Crossing, span: f64) -> bool {
+        let (half_width, height) = self.clear;
+        c.lateral_m.abs() > half_width + 0.5 * span || c.vertical_m > height + 0.5 * span
+    }
+
     fn new_crossing(&self, now: &Sample) -> Option<Crossing> {
         if self.state.impact.is_some() {
             return None;
@@ -357,7 +384,7 @@ impl Component for NetImpact {
         let span = self.span(ctx)?;
         let (w, h) = (self.width, self.height);
         let now = self.sample(ctx.time_s(), ctx)?;
-        let fresh = self.new_crossing(&now);
+        let fresh = self.new_crossing(&now).filter(|c| !self.passes_clear(c, span));
         if let Some(c) = fresh {
             let captured = captures(w, h, span, c.lateral_m, c.vertical_m);
             ctx.report("impact.error_m", math::hypot(c.lateral_m, c.vertical_m));
@@ -391,7 +418,18 @@ impl Component for NetImpact {
         let span = self.span(ctx)?;
         let now = self.sample(ctx.time_s(), ctx)?;
         if let Some(c) = self.new_crossing(&now) {
-            self.state.impact = Some(c);
+            if self.passes_clear(&c, span) {
+                self.state.passes += 1;
+                ctx.log(
+                    LogLevel::Info,
+                    format!(
+                        "passed the net's plane clear of the ship at {:.2} s ({:.1} m to starboard, {:.1} m up): not an impact",
+                        c.time_s, c.lateral_m, c.vertical_m
+                    ),
+                );
+            } else {
+                self.state.impact = Some(c);
+            }
         }
         let s = &mut self.state;
         s.span = Some(span);
@@ -412,6 +450,7 @@ impl Component for NetImpact {
 
     fn finish(&mut self, ctx: &mut FinishCtx<'_>) {
         let s = &self.state;
+        ctx.report("impact.passes", s.passes);
         if s.impact.is_some() {
             return;
         }
@@ -504,6 +543,31 @@ mod tests {
         fly(&mut h, net, |t| [8.0 * (t - 12.503), -4.0, -3.0], 12.6);
         assert_eq!(h.output("impact").unwrap(), &Value::Bool(true));
         assert!((report(&h, "impact.time_s") - 12.503).abs() < 1e-11);
+    }
+
+    #[test]
+    fn a_crossing_clear_of_the_ship_is_a_pass_and_the_block_keeps_watching() {
+        // Beside the hull (30 m to starboard: beyond 6.85 + 1.2 m), then over the
+        // ship (25 m up: above 20 + 1.2 m), each time going back aft of the
+        // plane; then into the net, 1 m to starboard.
+        let mut h = bench();
+        let rel = |t: f64| -> Vec3 {
+            // 5 m aft to 5 m forward of the plane and back every 2 s: forward
+            // crossings at 0.5, 2.5 and 4.5 s.
+            let x = -5.0 + 10.0 * (1.0 - ((t % 2.0) - 1.0).abs());
+            match t {
+                t if t < 1.5 => [x, -30.0, 0.0],
+                t if t < 3.5 => [x, 0.0, 25.0],
+                _ => [x, -1.0, 0.5],
+            }
+        };
+        fly(&mut h, |_| [0.0, 0.0, 9.0], rel, 10.0);
+        assert!((report(&h, "impact.lateral_m") - 1.0).abs() < 1e-9);
+        assert_eq!(report(&h, "impact.captured"), 1.0);
+        let t = report(&h, "impact.time_s");
+        assert!((t - 4.5).abs() < 1e-9, "the impact is the third crossing, at {t} s");
+        h.finish();
+        assert_eq!(report(&h, "impact.passes"), 2.0);
     }
 
     #[test]
