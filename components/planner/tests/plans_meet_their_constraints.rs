@@ -5,8 +5,7 @@
 
 mod common;
 
-use shipland_planner::{Arrival, Constraint, Direction, LandingOrder, Method, Problem, SpeedLaw, UavStart, solve};
-use std::collections::BTreeMap;
+use shipland_planner::{Arrival, Constraint, Method, Problem, SpeedLaw, UavStart, solve};
 
 fn assert_holds(problem: &Problem, what: &str) -> shipland_planner::Plan {
     let plan = solve(problem).unwrap();
@@ -269,48 +268,20 @@ fn five_uav_formation() {
 }
 
 /// The paper's fig. 2: three UAVs reach one point from three directions at one
-/// time, then at set intervals.
+/// time, then at the shipped problem's set intervals
+/// (models/planning/coordinated_arrival_problem.ron).
 #[test]
 fn coordinated_arrival() {
-    for interval in [0.0, 10.0] {
-        let mut p = common::formation();
-        p.wind_mps = [0.0; 3];
-        let point = [0.0, 0.0, 120.0];
-        let starts = [
-            ("east", [-2000.0, 0.0], 0.0),
-            ("north", [0.0, 2000.0], -90.0),
-            ("west", [2000.0, 300.0], 180.0),
-        ];
-        p.uavs = starts
-            .iter()
-            .map(|(name, xy, mu)| UavStart {
-                name: name.to_string(),
-                position_m: [xy[0], xy[1], 120.0],
-                airspeed_mps: 25.0,
-                gamma_deg: 0.0,
-                mu_deg: *mu,
-            })
-            .collect();
-        let directions: BTreeMap<String, Direction> = starts
-            .iter()
-            .map(|(name, _, mu)| {
-                (
-                    name.to_string(),
-                    Direction {
-                        course_deg: *mu,
-                        gamma_deg: 0.0,
-                    },
-                )
-            })
-            .collect();
-        p.arrival = Arrival::Coordinated {
-            point_m: point,
-            directions,
-            airspeed_mps: 25.0,
-            exempt_radius_m: 150.0,
-        };
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/planning/coordinated_arrival_problem.ron"
+    );
+    let shipped = Problem::load(std::path::Path::new(path)).unwrap();
+    assert!(matches!(shipped.arrival, Arrival::Coordinated { .. }));
+    assert_eq!(shipped.schedule.interval_s, 10.0);
+    for interval in [0.0, shipped.schedule.interval_s] {
+        let mut p = shipped.clone();
         p.schedule.interval_s = interval;
-        p.schedule.order = LandingOrder::Given(vec!["east".into(), "north".into(), "west".into()]);
         let plan = assert_holds(&p, &format!("interval {interval}"));
         let t: Vec<f64> = plan.uavs.iter().map(|u| u.arrival_time_s).collect();
         for k in 1..3 {
