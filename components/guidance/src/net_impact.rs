@@ -356,13 +356,13 @@ impl NetImpact {
         })
     }
 
-    /// The crossing between the stored sample and `now`, unless one was seen already.
     /// Whether crossing `c` of a UAV of span `span` is clear of the ship.
     fn passes_clear(&self, c: &Crossing, span: f64) -> bool {
         let (half_width, height) = self.clear;
         c.lateral_m.abs() > half_width + 0.5 * span || c.vertical_m > height + 0.5 * span
     }
 
+    /// The crossing between the stored sample and `now`, unless one was seen already.
     fn new_crossing(&self, now: &Sample) -> Option<Crossing> {
         if self.state.impact.is_some() {
             return None;
