@@ -155,29 +155,35 @@ fn another_airframe_is_one_file_and_one_line_of_the_include() {
 
 #[test]
 fn a_file_or_a_section_named_wrongly_is_refused_at_its_place() {
-    let g = heavier(
-        "one_vehicle_unknown_name",
-        &[],
-        r#"files: {"vehicel": "vehicles/heavy.ron"}"#,
-    );
-    let e = refused(&g);
-    assert!(
-        e.contains("scenario.ron:")
-            && e.contains("subgraph `uav` names no file `vehicel` in its `files`; it names: vehicle"),
-        "{e}"
-    );
-    let g = heavier(
-        "one_vehicle_no_section",
-        &[("    engine: (", "    motor: (")],
-        r#"files: {"vehicle": "vehicles/heavy.ron"}"#,
-    );
-    let e = refused(&g);
-    assert!(
-        e.contains("silver_fox_uav.ron:")
-            && e.contains("params_file `@vehicle#engine`: ")
-            && e.contains("heavy.ron has no section `engine`; its sections: airframe, motor, autopilot"),
-        "{e}"
-    );
+    // (case, replacements in the vehicle file, the include's files, what the
+    // message must say)
+    let cases: [(&str, &[(&str, &str)], &str, &[&str]); 2] = [
+        (
+            "one_vehicle_unknown_name",
+            &[],
+            r#"files: {"vehicel": "vehicles/heavy.ron"}"#,
+            &[
+                "scenario.ron:",
+                "subgraph `uav` names no file `vehicel` in its `files`; it names: vehicle",
+            ],
+        ),
+        (
+            "one_vehicle_no_section",
+            &[("    engine: (", "    motor: (")],
+            r#"files: {"vehicle": "vehicles/heavy.ron"}"#,
+            &[
+                "silver_fox_uav.ron:",
+                "params_file `@vehicle#engine`: ",
+                "heavy.ron has no section `engine`; its sections: airframe, motor, autopilot",
+            ],
+        ),
+    ];
+    for (case, replacements, files, expected) in cases {
+        let e = refused(&heavier(case, replacements, files));
+        for x in expected {
+            assert!(e.contains(x), "{case}: no `{x}` in: {e}");
+        }
+    }
     // A typo inside a section: at its line and column in the vehicle file.
     let g = heavier(
         "one_vehicle_typo",

@@ -534,11 +534,15 @@ impl Model {
         // Samples: the nodes and the midpoints between them.
         let n = 2 * self.nodes - 1;
         let dtau = tau_f / (n - 1) as f64;
-        let mut nodes = Vec::with_capacity(n);
+        let mut nodes: Vec<Node> = Vec::with_capacity(n);
         let mut nus = Vec::with_capacity(n);
-        // dt/dτ = 1/λ = |x′|/V_g and ds/dτ = |x′| at each sample, for the quadrature.
-        let mut rates = Vec::with_capacity(n);
-        let mut speeds = Vec::with_capacity(n);
+        // Time and length by Simpson over each node, its midpoint and the next node
+        // (n − 1 is even), on dt/dτ = 1/λ = |x′|/V_g and ds/dτ = |x′|; a midpoint's
+        // time by the same parabola up to it, ∫₀ʰ = h/12 (5 r₀ + 8 r₁ − r₂). Each
+        // pair of intervals is summed when its node is reached: (rate, speed) of
+        // the two samples before.
+        let mut before = [(0.0, 0.0); 2];
+        let mut length = 0.0;
         let mut trouble: f64 = 0.0;
         for j in 0..n {
             let tau = if j + 1 == n { tau_f } else { j as f64 * dtau };
@@ -546,23 +550,20 @@ impl Model {
             let v = v2(tau);
             let kin = self.kinematics(p1, p2, v.0, Rate::PerTau(v.1));
             trouble = trouble.max(kin.trouble);
-            rates.push(1.0 / kin.lambda);
-            speeds.push(norm(p1));
+            let (r2, s2) = (1.0 / kin.lambda, norm(p1));
             let inv = self.inverse_with(kin.ground_velocity, kin.accel, p[2], angles);
             let thrust = self.v.mass_kg * G * inv.n_x + inv.drag;
             nus.push(thrust.signum() * math::sqrt(thrust.abs() / self.v.thrust_max_n));
-            nodes.push(self.node(tau, leg.t0_s, p, &kin, &inv, thrust, 0.0));
-        }
-        // Time and length by Simpson over each node, its midpoint and the next node
-        // (n − 1 is even); a midpoint's time by the same parabola up to it,
-        // ∫₀ʰ = h/12 (5 r₀ + 8 r₁ − r₂).
-        let mut length = 0.0;
-        for k in (2..n).step_by(2) {
-            let (r0, r1, r2) = (rates[k - 2], rates[k - 1], rates[k]);
-            let t0 = nodes[k - 2].time_s;
-            nodes[k - 1].time_s = t0 + dtau / 12.0 * (5.0 * r0 + 8.0 * r1 - r2);
-            nodes[k].time_s = t0 + dtau / 3.0 * (r0 + 4.0 * r1 + r2);
-            length += dtau / 3.0 * (speeds[k - 2] + 4.0 * speeds[k - 1] + speeds[k]);
+            let mut time = leg.t0_s;
+            if j % 2 == 0 && j >= 2 {
+                let [(r0, s0), (r1, s1)] = before;
+                let t0 = nodes[j - 2].time_s;
+                nodes[j - 1].time_s = t0 + dtau / 12.0 * (5.0 * r0 + 8.0 * r1 - r2);
+                time = t0 + dtau / 3.0 * (r0 + 4.0 * r1 + r2);
+                length += dtau / 3.0 * (s0 + 4.0 * s1 + s2);
+            }
+            before = [before[1], (r2, s2)];
+            nodes.push(self.node(tau, time, p, &kin, &inv, thrust, 0.0));
         }
         // δT = ν + t_δ ν̇, ν̇ by differences in time (central inside, one-sided at the ends).
         let mut fuel = 0.0;
