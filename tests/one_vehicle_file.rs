@@ -153,11 +153,18 @@ fn another_airframe_is_one_file_and_one_line_of_the_include() {
     );
 }
 
+/// A refusal case: its name, replacements in the vehicle file, the include's
+/// files, what the message must say.
+type Refusal = (
+    &'static str,
+    &'static [(&'static str, &'static str)],
+    &'static str,
+    &'static [&'static str],
+);
+
 #[test]
 fn a_file_or_a_section_named_wrongly_is_refused_at_its_place() {
-    // (case, replacements in the vehicle file, the include's files, what the
-    // message must say)
-    let cases: [(&str, &[(&str, &str)], &str, &[&str]); 2] = [
+    let cases: [Refusal; 2] = [
         (
             "one_vehicle_unknown_name",
             &[],
