@@ -97,17 +97,21 @@ fn sim(path: &Path) -> Simulation {
     Simulation::new(model)
 }
 
-/// Seconds per base step, best of `repeat` runs of STEPS steps on a fresh model.
-fn per_step(path: &Path, repeat: usize) -> f64 {
-    let mut best = f64::INFINITY;
-    for _ in 0..repeat {
-        let mut s = sim(path);
-        let t = Instant::now();
-        s.advance(STEPS, &mut NoObserver).expect("steps");
-        best = best.min(t.elapsed().as_secs_f64());
-        black_box(s.step_index());
+/// Seconds per base step of each graph: the best of `rounds` runs of STEPS steps on a
+/// fresh model, the graphs taking turns within each round so that a slow spell of
+/// the machine falls on all of them alike.
+fn per_step(paths: &[&Path], rounds: usize) -> Vec<f64> {
+    let mut best = vec![f64::INFINITY; paths.len()];
+    for _ in 0..rounds {
+        for (b, path) in best.iter_mut().zip(paths) {
+            let mut s = sim(path);
+            let t = Instant::now();
+            s.advance(STEPS, &mut NoObserver).expect("steps");
+            *b = b.min(t.elapsed().as_secs_f64());
+            black_box(s.step_index());
+        }
     }
-    best / STEPS as f64
+    best.iter().map(|b| b / STEPS as f64).collect()
 }
 
 struct Variants {
@@ -202,7 +206,8 @@ fn bench(c: &mut Criterion) {
         g.finish();
     }
     for v in &all {
-        let t: Vec<(&str, f64)> = v.graphs.iter().map(|(n, p)| (*n, per_step(p, 15))).collect();
+        let paths: Vec<&Path> = v.graphs.iter().map(|(_, p)| p.as_path()).collect();
+        let t: Vec<(&str, f64)> = v.graphs.iter().map(|(n, _)| *n).zip(per_step(&paths, 40)).collect();
         let base = t[0].1;
         let native = t[1].1 - base;
         let line: Vec<String> = t[1..]

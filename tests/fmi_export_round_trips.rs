@@ -555,3 +555,61 @@ fn a_part_with_message_ports_exports_each_field_and_computes_it_as_the_native_pa
         assert!(compared > 10_000, "{compared}");
     }
 }
+
+/// A master's step loop sets the same inputs at every step: the exported FMU then
+/// takes them by the plan of the last list. A changed value still reaches the model
+/// at once, an unchanged one is not set again, and a NaN is refused with the
+/// variable's name, exactly as on the first set (FMI 2.0 and 3.0).
+#[test]
+fn inputs_set_at_every_step_reach_the_model_and_a_nan_among_them_is_refused() {
+    use shipland_fmi::fmu::{Fmu, Instance, Scalars};
+    use shipland_fmi::md::VarType;
+    let dir = common::scratch("fmi-export-step-sets");
+    for fmi in ["2", "3"] {
+        let path = exported(
+            "models/examples/signal_chain.ron",
+            Some("smooth"),
+            fmi,
+            &dir.join(format!("lag{fmi}.fmu")),
+        );
+        let bytes = std::fs::read(&path).unwrap();
+        let fmu = std::sync::Arc::new(Fmu::load(&path, &bytes, String::new()).unwrap());
+        let vr = |name: &str| {
+            fmu.md
+                .variables
+                .iter()
+                .find(|v| v.name == name)
+                .unwrap_or_else(|| panic!("FMI {fmi}: no variable {name}"))
+                .value_reference
+        };
+        let (u, y) = (vr("u"), vr("y"));
+        let mut inst = Instance::new(fmu.clone(), "lag").unwrap();
+        inst.enter_initialisation(0.0).unwrap();
+        inst.set(VarType::Float64, &[u], &Scalars::F64(vec![1.0])).unwrap();
+        inst.exit_initialisation().unwrap();
+        let mut out = Scalars::F64(vec![0.0]);
+        let mut read = |inst: &mut Instance| {
+            inst.get(VarType::Float64, &[y], &mut out).unwrap();
+            match &out {
+                Scalars::F64(v) => v[0],
+                _ => unreachable!(),
+            }
+        };
+        let mut t = 0.0;
+        let mut ys = Vec::new();
+        for k in 0..20 {
+            let value = if k < 10 { 1.0 } else { 3.0 };
+            inst.set(VarType::Float64, &[u], &Scalars::F64(vec![value])).unwrap();
+            inst.do_step(t, 0.1).unwrap();
+            t += 0.1;
+            ys.push(read(&mut inst));
+        }
+        // A lag of 0.5 s towards 1, then towards 3 from the step the input changed.
+        assert!(ys[9] > 0.8 && ys[9] < 1.0, "FMI {fmi}: {ys:?}");
+        assert!(ys[10] > ys[9] + 0.1 && ys[19] > 2.5, "FMI {fmi}: {ys:?}");
+        let err = inst
+            .set(VarType::Float64, &[u], &Scalars::F64(vec![f64::NAN]))
+            .unwrap_err();
+        assert!(err.contains("`u` set to NaN: only finite numbers"), "FMI {fmi}: {err}");
+    }
+}

@@ -191,6 +191,7 @@ impl Simulation {
     }
 
     /// The value of signal `i` (an index into [`Model::signals`]) as last written.
+    #[inline]
     pub fn read(&self, signal: usize) -> &Value {
         &self.signals[signal]
     }
@@ -405,6 +406,15 @@ impl Simulation {
                 });
             }
             for (j, v) in outs.iter().enumerate() {
+                // The common cases inline: a number or a vector that is finite.
+                let finite = match v {
+                    Value::F64(x) => x.is_finite(),
+                    Value::Vec3(a) => a.iter().all(|x| x.is_finite()),
+                    _ => false,
+                };
+                if finite {
+                    continue;
+                }
                 if let Some((k, x)) = v.first_non_finite() {
                     let index = if matches!(v, Value::F64(_)) {
                         String::new()

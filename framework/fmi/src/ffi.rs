@@ -2,9 +2,9 @@
 //! bindings generated at build time). Only the functions shipland calls are looked
 //! up; those an FMU lacks are named when it is loaded, before any is called.
 //!
-//! FMI 2.0's logger is a C variadic function; Rust cannot define one, so ours takes
-//! the five fixed arguments (the calling conventions of the supported platforms pass
-//! them alike) and leaves `%` placeholders of the message unexpanded.
+//! FMI 2.0's logger is a C variadic function, which stable Rust cannot define: ours
+//! is written in C (`logger2.c`, compiled by the build script), formats the message
+//! with `vsnprintf` and hands the text to the instance's log sink.
 
 #![allow(non_camel_case_types, reason = "the standard's C names")]
 
@@ -27,14 +27,38 @@ pub const FMI2_FATAL: fmi2Status = 4;
 pub const FMI2_PENDING: fmi2Status = 5;
 pub const FMI2_CO_SIMULATION: c_int = 1;
 
-/// `fmi2CallbackLogger` without its variadic tail (see the module doc).
+/// `fmi2CallbackLogger`: a printf-like format and its arguments.
 pub type fmi2Logger = unsafe extern "C" fn(
     env: *mut c_void,
     instance: *const c_char,
     status: fmi2Status,
     category: *const c_char,
     message: *const c_char,
+    ...
 );
+
+/// What takes a formatted line into a sink: `(sink, status, category, text)`.
+pub type fmi2Take =
+    unsafe extern "C" fn(sink: *mut c_void, status: fmi2Status, category: *const c_char, text: *const c_char);
+
+/// The component environment `shipland_fmi2_logger` expects (as in `logger2.c`).
+#[repr(C)]
+pub struct fmi2Env {
+    pub take: fmi2Take,
+    pub sink: *mut c_void,
+}
+
+unsafe extern "C" {
+    /// The logger of `logger2.c`; its environment is an [`fmi2Env`].
+    pub fn shipland_fmi2_logger(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: fmi2Status,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+}
 
 #[repr(C)]
 pub struct fmi2CallbackFunctions {

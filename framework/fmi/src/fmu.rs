@@ -215,19 +215,15 @@ fn level_of(status: c_int) -> LogLevel {
     }
 }
 
-unsafe extern "C" fn logger2(
-    env: *mut c_void,
-    _instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    if env.is_null() {
+/// Takes a formatted line into the sink `sink` (a [`LogSink`]): FMI 3.0's logger,
+/// and the end of FMI 2.0's (`logger2.c`, which formats the message first).
+unsafe extern "C" fn take_line(sink: *mut c_void, status: c_int, category: *const c_char, text_: *const c_char) {
+    if sink.is_null() {
         return;
     }
-    // SAFETY: `env` is the instance's LogSink, alive while the instance is; the
-    // strings are the FMU's, NUL-terminated.
-    let (sink, cat, msg) = unsafe { (&*env.cast::<LogSink>(), text(category), text(message)) };
+    // SAFETY: `sink` is the instance's LogSink, alive while the instance is; the
+    // strings are NUL-terminated (the FMU's, or formatted by logger2.c).
+    let (sink, cat, msg) = unsafe { (&*sink.cast::<LogSink>(), text(category), text(text_)) };
     sink.push(
         level_of(status),
         if cat.is_empty() { msg } else { format!("[{cat}] {msg}") },
@@ -235,8 +231,8 @@ unsafe extern "C" fn logger2(
 }
 
 unsafe extern "C" fn logger3(env: *mut c_void, status: c_int, category: *const c_char, message: *const c_char) {
-    // SAFETY: as for `logger2`.
-    unsafe { logger2(env, std::ptr::null(), status, category, message) }
+    // SAFETY: as for `take_line`: FMI 3.0's message is plain text.
+    unsafe { take_line(env, status, category, message) }
 }
 
 unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
@@ -262,8 +258,9 @@ pub struct Instance {
     pub fmu: std::sync::Arc<Fmu>,
     raw: *mut c_void,
     sink: Box<LogSink>,
-    /// The FMI 2.0 callbacks, which must outlive the instance.
-    _callbacks: Option<Box<ffi::fmi2CallbackFunctions>>,
+    /// The FMI 2.0 callbacks and the logger's environment, which must outlive the
+    /// instance.
+    _callbacks: Option<(Box<ffi::fmi2CallbackFunctions>, Box<ffi::fmi2Env>)>,
     fatal: bool,
     initialised: bool,
 }
@@ -292,12 +289,16 @@ impl Instance {
         let (raw, callbacks) = match fmu.api {
             Api::V2(f) => {
                 let uri = CString::new(file_uri(&res)).map_err(|_| "resource path holds a NUL byte".to_string())?;
+                let env2 = Box::new(ffi::fmi2Env {
+                    take: take_line,
+                    sink: env,
+                });
                 let cb = Box::new(ffi::fmi2CallbackFunctions {
-                    logger: logger2,
+                    logger: ffi::shipland_fmi2_logger,
                     allocate_memory: allocate,
                     free_memory: free,
                     step_finished: None,
-                    component_environment: env,
+                    component_environment: (&*env2 as *const ffi::fmi2Env).cast_mut().cast::<c_void>(),
                 });
                 // SAFETY: every pointer is valid for the call; the callbacks and the
                 // sink outlive the instance.
@@ -312,7 +313,7 @@ impl Instance {
                         1,
                     )
                 };
-                (raw, Some(cb))
+                (raw, Some((cb, env2)))
             }
             Api::V3(f) => {
                 let mut p = res.display().to_string();

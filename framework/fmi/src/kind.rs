@@ -692,6 +692,23 @@ impl FmuComponent {
         for g in &mut self.out_groups {
             inst.get(g.ty, &g.vrs, &mut g.buf)
                 .map_err(|m| StepError(format!("FMU {}: {m}", self.file)))?;
+            // Numbers, the common case, by a loop of their own.
+            if let Scalars::F64(b) = &g.buf {
+                for (&x, &(p, e)) in b.iter().zip(&g.slots) {
+                    match &mut self.cache[p] {
+                        Value::F64(d) => *d = x,
+                        Value::Vec3(d) => d[e] = x,
+                        Value::Array(d) => {
+                            if d.len() <= e {
+                                d.resize(e + 1, 0.0);
+                            }
+                            d[e] = x;
+                        }
+                        _ => {}
+                    }
+                }
+                continue;
+            }
             for (k, &(p, e)) in g.slots.iter().enumerate() {
                 match (&mut self.cache[p], &g.buf) {
                     (Value::F64(x), Scalars::F64(b)) => *x = b[k],
@@ -733,6 +750,16 @@ impl Component for FmuComponent {
 
     fn update(&mut self, ctx: &mut UpdateCtx<'_>) -> Result<(), StepError> {
         for g in &mut self.in_groups {
+            if let Scalars::F64(b) = &mut g.buf {
+                for (d, &(p, e)) in b.iter_mut().zip(&g.slots) {
+                    *d = match ctx.input(self.inputs[p].1) {
+                        Value::F64(x) => *x,
+                        Value::Vec3(x) => x[e],
+                        v => scalar_in(v, e).0,
+                    };
+                }
+                continue;
+            }
             for (k, &(p, e)) in g.slots.iter().enumerate() {
                 let (f, i, b) = scalar_in(ctx.input(self.inputs[p].1), e);
                 match &mut g.buf {

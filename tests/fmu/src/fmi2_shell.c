@@ -78,21 +78,14 @@ static void state_magic(char magic[32]) {
 
 /* ---- logging ---------------------------------------------------------- */
 
+/* The message goes as the argument of a "%s" format, as FMI 2.0's printf-like
+ * logger takes it: the importer must expand the format to see the text. */
 static void send_log(const fmi2CallbackFunctions *callbacks, const char *name, fmi2Status status,
                      const char *category, const char *text) {
-    char escaped[2048];
-    size_t j = 0;
     if (callbacks == NULL || callbacks->logger == NULL) {
         return;
     }
-    for (size_t i = 0; text[i] != '\0' && j + 2 < sizeof escaped; i++) {
-        if (text[i] == '%') {
-            escaped[j++] = '%';
-        }
-        escaped[j++] = text[i];
-    }
-    escaped[j] = '\0';
-    callbacks->logger(callbacks->componentEnvironment, name, status, category, escaped);
+    callbacks->logger(callbacks->componentEnvironment, name, status, category, "%s", text);
 }
 
 #if defined(__GNUC__)

@@ -83,6 +83,10 @@ pub struct Instance {
     /// The last list of outputs read as numbers, resolved to (signal, element): a
     /// master asks for the same list at every step.
     get_plan: Option<GetPlan>,
+    /// The last list of inputs set as numbers in step mode, when each is a number, a
+    /// vector or one element of one: its references and each one's place (a master
+    /// sets the same list at every step).
+    set_plan: Option<(Vec<u32>, Vec<SetEntry>)>,
     /// Time of the last successful step's end, seconds.
     pub last_successful_time: f64,
 }
@@ -169,6 +173,10 @@ fn model_input(ports: &[shipland_fmi::export::manifest::Port], values: &[Value],
     Value::Message(fields.into_iter().map(|(_, v)| v).collect())
 }
 
+/// Where a set value goes: the input's index, its element (none: the whole
+/// input), and how many numbers it takes.
+type SetEntry = (usize, Option<usize>, usize);
+
 /// A list of value references (of one type), and each one's signal and element.
 type GetPlan = (Vec<u32>, Ty, Vec<(usize, Option<usize>, Option<usize>)>);
 
@@ -178,26 +186,26 @@ type GetPlan = (Vec<u32>, Ty, Vec<(usize, Option<usize>, Option<usize>)>);
 fn read_plan(sim: &Simulation, plan: &[(usize, Option<usize>, Option<usize>)], out: &mut [f64]) -> bool {
     let mut at = 0;
     for &(sig, field, elem) in plan {
-        let all: &[f64] = match field_of(sim.read(sig), field) {
-            Value::F64(x) => std::slice::from_ref(x),
-            Value::Vec3(a) => a,
-            Value::Array(a) => a,
+        let v = sim.read(sig);
+        let v = if field.is_some() { field_of(v, field) } else { v };
+        // The cases a step loop reads (a number, a vector, one element of one), each
+        // written in place; anything else is refused, and the general path says why.
+        let (dst, n) = match (v, elem) {
+            (Value::F64(x), None | Some(0)) => (std::slice::from_ref(x), 1),
+            (Value::Vec3(a), None) => (&a[..], 3),
+            (Value::Array(a), None) => (&a[..], a.len()),
+            (Value::Vec3(a), Some(k)) if k < 3 => (&a[k..k + 1], 1),
+            (Value::Array(a), Some(k)) if k < a.len() => (&a[k..k + 1], 1),
             _ => return false,
         };
-        let part = match elem {
-            Some(k) => match all.get(k..k + 1) {
-                Some(p) => p,
-                None => return false,
-            },
-            None => all,
-        };
-        let Some(dst) = out.get_mut(at..at + part.len()) else {
+        let Some(out) = out.get_mut(at..at + n) else {
             return false;
         };
-        for (d, x) in dst.iter_mut().zip(part) {
+        // Element by element: a few numbers each, not worth a call to memcpy.
+        for (d, x) in out.iter_mut().zip(dst) {
             *d = *x;
         }
-        at += part.len();
+        at += n;
     }
     at == out.len()
 }
@@ -243,6 +251,7 @@ impl Instance {
             vars,
             scratch: [0.0],
             get_plan: None,
+            set_plan: None,
             manifest,
             last_successful_time: 0.0,
         })
@@ -319,6 +328,7 @@ impl Instance {
         self.output_sig = output_sig;
         self.sim = Some(sim);
         self.get_plan = None;
+        self.set_plan = None;
         self.changed_since_build = false;
         Ok(())
     }
@@ -418,6 +428,7 @@ impl Instance {
         self.inputs = self.manifest.inputs.iter().map(|p| zero_of(p.ty, p.len)).collect();
         self.sim = None;
         self.get_plan = None;
+        self.set_plan = None;
         self.mode = Mode::Instantiated;
         self.last_successful_time = 0.0;
     }
@@ -591,30 +602,14 @@ impl Instance {
 
     /// Sets `vrs` of type `ty` from numbers (FMI 3.0 arrays flattened).
     pub fn set_numbers(&mut self, vrs: &[u32], ty: Ty, values: &[f64], ints: Option<&[i64]>) -> Result<(), String> {
+        if self.set_by_plan(vrs, ty, values, ints)? {
+            return Ok(());
+        }
+        // Each input's place, when none is a message field: the plan of this list.
+        let mut plan: Option<Vec<SetEntry>> = Some(Vec::with_capacity(vrs.len()));
         let mut at = 0usize;
         for &vr in vrs {
-            let (v, vty) = self.var_ty(vr)?;
-            // The step loop's case, a scalar input in step mode, set in place.
-            if let (Target::Input(i), None, true, Mode::Step) = (v.target, v.element, vty == ty, self.mode)
-                && let (Some(&x), Some(sim)) = (values.get(at), &mut self.sim)
-                && self.manifest.inputs[i].field.is_none()
-                && let Value::F64(old) = &mut self.inputs[i]
-                && ints.is_none()
-            {
-                if !x.is_finite() {
-                    return Err(format!(
-                        "`{}` set to {x}: only finite numbers",
-                        self.manifest.inputs[i].name
-                    ));
-                }
-                if *old != x {
-                    *old = x;
-                    sim.set_input(self.input_ix[i], &Value::F64(x))
-                        .map_err(|e| e.to_string())?;
-                }
-                at += 1;
-                continue;
-            }
+            let v = self.var(vr)?;
             self.settable(&v)?;
             if self.ty_of(v.target) != ty {
                 return Err(format!(
@@ -654,6 +649,10 @@ impl Instance {
                         (Value::Bool(_), _) => Value::Bool(xs[0] != 0.0),
                         (other, _) => other.clone(),
                     };
+                    match (&mut plan, &self.inputs[i], self.manifest.inputs[i].field) {
+                        (Some(p), Value::F64(_) | Value::Vec3(_) | Value::Array(_), None) => p.push((i, v.element, n)),
+                        _ => plan = None,
+                    }
                     // An unchanged value is not set again: the next step's output pass
                     // is then the one already made (inputs count as fresh when they change).
                     if new != self.inputs[i] || self.sim.is_none() {
@@ -665,6 +664,7 @@ impl Instance {
                     }
                 }
                 Target::Param(i) => {
+                    plan = None;
                     let new = match (&self.params[i], v.element) {
                         (PValue::Reals(a), Some(k)) => {
                             let mut a = a.clone();
@@ -685,7 +685,58 @@ impl Instance {
                 _ => unreachable!("settable refused it"),
             }
         }
+        if let (Some(ix), Mode::Step, Ty::Float64, None, true) = (plan, self.mode, ty, ints, self.sim.is_some())
+            && at == values.len()
+        {
+            self.set_plan = Some((vrs.to_vec(), ix));
+        }
         Ok(())
+    }
+
+    /// Sets `vrs` by the plan of the last list, when it is this one (the step loop's
+    /// case): true when done so. The same checks as the general path, in place.
+    fn set_by_plan(&mut self, vrs: &[u32], ty: Ty, values: &[f64], ints: Option<&[i64]>) -> Result<bool, String> {
+        let (Some((list, ix)), Some(sim), Mode::Step, Ty::Float64, None) =
+            (&self.set_plan, &mut self.sim, self.mode, ty, ints)
+        else {
+            return Ok(false);
+        };
+        if list.as_slice() != vrs {
+            return Ok(false);
+        }
+        let mut at = 0;
+        for &(i, elem, n) in ix {
+            let Some(xs) = values.get(at..at + n) else {
+                return Err("fewer values than the variables need".into());
+            };
+            at += n;
+            let all: &mut [f64] = match &mut self.inputs[i] {
+                Value::F64(x) => std::slice::from_mut(x),
+                Value::Vec3(a) => a,
+                Value::Array(a) => a,
+                _ => return Ok(false),
+            };
+            let held = match elem {
+                Some(k) => &mut all[k..k + 1],
+                None => all,
+            };
+            if held == xs {
+                continue;
+            }
+            if let Some(bad) = xs.iter().find(|x| !x.is_finite()) {
+                return Err(format!(
+                    "`{}` set to {bad}: only finite numbers",
+                    self.manifest.inputs[i].name
+                ));
+            }
+            held.copy_from_slice(xs);
+            sim.set_input(self.input_ix[i], &self.inputs[i])
+                .map_err(|e| e.to_string())?;
+        }
+        if at != values.len() {
+            return Err(format!("{} values given, the variables take {at}", values.len()));
+        }
+        Ok(true)
     }
 
     pub fn get_strings(&mut self, vrs: &[u32]) -> Result<Vec<String>, String> {
