@@ -74,16 +74,19 @@ impl Standalone {
     }
 
     /// Input `i`'s value, to set it.
+    #[inline]
     pub fn input_mut(&mut self, i: usize) -> &mut Value {
         &mut self.values[i]
     }
 
     /// Marks input `i` as written at `step` (fresh then), or never (`None`).
+    #[inline]
     pub fn mark_input(&mut self, i: usize, step: Option<u64>) {
         self.written[i] = step.unwrap_or(u64::MAX);
     }
 
     /// Output `j` as last written.
+    #[inline]
     pub fn output_value(&self, j: usize) -> &Value {
         &self.values[self.decl.inputs.len() + j]
     }
@@ -99,16 +102,19 @@ impl Standalone {
     }
 
     /// Whether log lines were written since the last [`Standalone::take_log`].
+    #[inline]
     pub fn has_log(&self) -> bool {
         !self.log.is_empty()
     }
 
     /// Whether reports were made since the last [`Standalone::take_reports`].
+    #[inline]
     pub fn has_reports(&self) -> bool {
         !self.reports.is_empty()
     }
 
     /// The step output `j` was last written at (`u64::MAX`: never).
+    #[inline]
     pub fn output_written_at(&self, j: usize) -> u64 {
         self.written[self.decl.inputs.len() + j]
     }

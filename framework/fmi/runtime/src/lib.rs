@@ -190,22 +190,39 @@ fn read_plan(sim: &Simulation, plan: &[(usize, Option<usize>, Option<usize>)], o
         let v = if field.is_some() { field_of(v, field) } else { v };
         // The cases a step loop reads (a number, a vector, one element of one), each
         // written in place; anything else is refused, and the general path says why.
-        let (dst, n) = match (v, elem) {
-            (Value::F64(x), None | Some(0)) => (std::slice::from_ref(x), 1),
-            (Value::Vec3(a), None) => (&a[..], 3),
-            (Value::Array(a), None) => (&a[..], a.len()),
-            (Value::Vec3(a), Some(k)) if k < 3 => (&a[k..k + 1], 1),
-            (Value::Array(a), Some(k)) if k < a.len() => (&a[k..k + 1], 1),
-            _ => return false,
+        let one = |x: f64, out: &mut [f64], at: &mut usize| match out.get_mut(*at) {
+            Some(d) => {
+                *d = x;
+                *at += 1;
+                true
+            }
+            None => false,
         };
-        let Some(out) = out.get_mut(at..at + n) else {
+        let ok = match (v, elem) {
+            (Value::F64(x), None | Some(0)) => one(*x, out, &mut at),
+            (Value::Vec3(a), Some(k)) if k < 3 => one(a[k], out, &mut at),
+            (Value::Array(a), Some(k)) if k < a.len() => one(a[k], out, &mut at),
+            (Value::Vec3(a), None) => match out.get_mut(at..at + 3) {
+                Some(d) => {
+                    d.copy_from_slice(a);
+                    at += 3;
+                    true
+                }
+                None => false,
+            },
+            (Value::Array(a), None) => match out.get_mut(at..at + a.len()) {
+                Some(d) => {
+                    d.copy_from_slice(a);
+                    at += a.len();
+                    true
+                }
+                None => false,
+            },
+            _ => false,
+        };
+        if !ok {
             return false;
-        };
-        // Element by element: a few numbers each, not worth a call to memcpy.
-        for (d, x) in out.iter_mut().zip(dst) {
-            *d = *x;
         }
-        at += n;
     }
     at == out.len()
 }
