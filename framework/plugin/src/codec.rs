@@ -85,11 +85,20 @@ impl Slot {
     /// [`Buffers::push`] does). The buffers hold the whole layout.
     #[inline(always)]
     pub fn put(self, v: &Value, f64s: &mut [f64], i64s: &mut [i64]) {
-        if let (Slot::F64(at), Value::F64(x)) = (self, v)
-            && let Some(d) = f64s.get_mut(at)
-        {
-            *d = *x;
-            return;
+        match (self, v) {
+            (Slot::F64(at), Value::F64(x)) => {
+                if let Some(d) = f64s.get_mut(at) {
+                    *d = *x;
+                    return;
+                }
+            }
+            (Slot::Vec3(at), Value::Vec3(x)) => {
+                if let Some(d) = f64s.get_mut(at..at + 3) {
+                    d.copy_from_slice(x);
+                    return;
+                }
+            }
+            _ => {}
         }
         self.put_any(v, f64s, i64s);
     }
@@ -117,11 +126,20 @@ impl Slot {
     /// holds that type.
     #[inline(always)]
     pub fn get(self, f64s: &[f64], i64s: &[i64], slot: &mut Value) {
-        if let (Slot::F64(at), Value::F64(x)) = (self, &mut *slot)
-            && let Some(v) = f64s.get(at)
-        {
-            *x = *v;
-            return;
+        match (self, &mut *slot) {
+            (Slot::F64(at), Value::F64(x)) => {
+                if let Some(v) = f64s.get(at) {
+                    *x = *v;
+                    return;
+                }
+            }
+            (Slot::Vec3(at), Value::Vec3(x)) => {
+                if let Some(v) = f64s.get(at..at + 3) {
+                    x.copy_from_slice(v);
+                    return;
+                }
+            }
+            _ => {}
         }
         self.get_any(f64s, i64s, slot);
     }
