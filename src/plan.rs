@@ -220,8 +220,17 @@ pub fn summary(path: &Path, problem: &Problem, plan: &Plan) -> String {
     if let Some(l) = &plan.least_separation {
         let _ = writeln!(
             s,
-            "  least separation {:.1} m ({} & {} at {:.1} s; E = {} m)",
-            l.distance_m, l.uavs[0], l.uavs[1], l.time_s, problem.separation_m
+            "  least separation {:.1} m ({} & {} at {:.1} s; E = {} m{})",
+            l.distance_m,
+            l.uavs[0],
+            l.uavs[1],
+            l.time_s,
+            problem.separation_m,
+            if problem.separation_allowance_m > 0.0 {
+                format!(", searched with {} m to spare", problem.separation_allowance_m)
+            } else {
+                String::new()
+            }
         );
     }
     let unit = match plan.cost_kind {

@@ -86,7 +86,7 @@ fn the_sample_problem_solves_and_its_plan_holds_every_node() {
     }
     for line in [
         "  arrival: at the glideslope top; slots 30 s apart, ±0.2 s\n",
-        "E = 50 m)\n",
+        "E = 50 m, searched with 20 m to spare)\n",
         "  solver: Nelder–Mead, ",
         "(wall clock; not in the plan file)\n",
     ] {
@@ -185,7 +185,7 @@ fn bad_problem_files_exit_2_with_their_place_and_fix() {
     // A missing comma: the error is at the next field.
     let p = variant(&dir, "comma.ron", "separation_m: 50.0,", "separation_m: 50.0");
     let text = std::fs::read_to_string(&p).unwrap();
-    let (line, col) = line_col(&text, "altitude_floor_m");
+    let (line, col) = line_col(&text, "separation_allowance_m");
     let (open, _) = line_col(&text, "(\n    // An ACR");
     let out = common::shipland(&["plan", &arg(&p)]);
     assert_eq!(out.status.code(), Some(2));
@@ -205,7 +205,7 @@ fn bad_problem_files_exit_2_with_their_place_and_fix() {
     assert_eq!(
         common::text(&out.stderr),
         format!(
-            "error: {}:{line}:{col}: unknown field `separaton_m`; did you mean `separation_m` or `separation_step_s`? {fix}\n",
+            "error: {}:{line}:{col}: unknown field `separaton_m`; did you mean `separation_m` or `separation_step_s` or `separation_allowance_m`? {fix}\n",
             arg(&p)
         )
     );

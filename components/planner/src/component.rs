@@ -52,7 +52,9 @@
 //! UAV's `hold_orbits` (and `hold_exit_s`) is reported.
 //!
 //! **A plan that cannot meet the constraints is never sent as good.** The planner
-//! then widens the slots (Δ × 1.5, twice at most); if no plan is feasible, every
+//! then tries it without the problem's separation allowance (judged against E
+//! either way), then widens the slots (Δ × 1.5, twice at most, each again with the
+//! allowance, then without); if no plan is feasible, every
 //! reference stays invalid (each path follower flies its own straight line to the
 //! glideslope's top, the documented behaviour without a plan), `plan_valid` stays
 //! false, and the log and `summary.json` name each violated constraint and by how
@@ -510,26 +512,44 @@ impl FormationPlanner {
         Ok(None)
     }
 
-    /// Solves, widening the slots up to twice if it must; the last plan tried.
+    /// Solves, widening the slots up to twice if it must; the last plan tried. At
+    /// each slot interval the problem's separation allowance is tried first, then
+    /// none (a plan is judged against E alone, and one that keeps E is better than
+    /// none: without a plan the UAVs fly straight lines that nothing deconflicts).
     fn solve(&self, mut pr: Problem, ctx: &mut UpdateCtx<'_>) -> Result<(Plan, f64), StepError> {
-        let mut interval = pr.schedule.interval_s;
+        let interval0 = pr.schedule.interval_s;
+        let allowance = pr.separation_allowance_m;
+        let allowances: &[f64] = if allowance > 0.0 { &[allowance, 0.0] } else { &[0.0] };
+        let mut last = None;
         for attempt in 0..3 {
-            pr.schedule.interval_s = interval;
-            let plan = crate::solve(&pr).map_err(|e| StepError(format!("the plan cannot be made: {e}")))?;
-            if plan.feasible || attempt == 2 {
-                return Ok((plan, interval));
+            let interval = interval0 * 1.5f64.powi(attempt);
+            for &a in allowances {
+                pr.schedule.interval_s = interval;
+                pr.separation_allowance_m = a;
+                let plan = crate::solve(&pr).map_err(|e| StepError(format!("the plan cannot be made: {e}")))?;
+                if plan.feasible {
+                    if a < allowance {
+                        ctx.log(
+                            LogLevel::Warning,
+                            format!(
+                                "the plan with slots {interval} s apart keeps E = {} m but not the {allowance} m allowance beyond it",
+                                pr.separation_m
+                            ),
+                        );
+                    }
+                    return Ok((plan, interval));
+                }
+                ctx.log(
+                    LogLevel::Warning,
+                    format!(
+                        "no feasible plan with slots {interval} s apart and {a} m of separation allowance ({})",
+                        describe(&plan)
+                    ),
+                );
+                last = Some((plan, interval));
             }
-            ctx.log(
-                LogLevel::Warning,
-                format!(
-                    "no feasible plan with slots {interval} s apart ({}); widening them to {} s",
-                    describe(&plan),
-                    interval * 1.5
-                ),
-            );
-            interval *= 1.5;
         }
-        unreachable!("the loop returns at its third pass")
+        last.ok_or_else(|| StepError("no plan was tried".into()))
     }
 }
 

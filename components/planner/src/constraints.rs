@@ -67,11 +67,6 @@ impl Tally {
         }
     }
 
-    /// The margin m.
-    pub fn margin(&self) -> f64 {
-        self.margin
-    }
-
     /// [lo, hi] with the margin inside both ends.
     pub fn both(&self, lo: f64, hi: f64) -> Limit {
         let span = hi - lo;

@@ -169,6 +169,7 @@ impl<'p> Planner<'p> {
         let limits = Limits::new(problem, &Tally::new(problem.margin));
         let separation_check = SeparationCheck {
             e: problem.separation_m,
+            allowance: problem.separation_allowance_m,
             step: problem.separation_step_s,
             exempt: match &problem.arrival {
                 Arrival::Coordinated {

@@ -319,6 +319,12 @@ pub struct Problem {
     pub schedule: Schedule,
     /// Least distance E between any two UAVs at any instant, m.
     pub separation_m: f64,
+    /// How much farther apart than E the search keeps every pair, m: room for the
+    /// errors of flying the plan (wind, turbulence, the path follower's lag), which
+    /// bring two UAVs closer than planned. The plan is judged and reported against
+    /// E itself, as the margin of the other limits.
+    #[serde(default)]
+    pub separation_allowance_m: f64,
     /// Least height (the floor above the sea), m.
     pub altitude_floor_m: f64,
     /// Largest height, m.
@@ -731,6 +737,12 @@ impl Problem {
         }
         if !(self.separation_m >= 0.0) {
             return bad("separation_m", format!("{} must be ≥ 0", self.separation_m));
+        }
+        if !(self.separation_allowance_m >= 0.0 && self.separation_allowance_m.is_finite()) {
+            return bad(
+                "separation_allowance_m",
+                format!("{} must be finite and ≥ 0", self.separation_allowance_m),
+            );
         }
         if !(5..=2_000).contains(&self.nodes) {
             return bad("nodes", format!("{} must be within [5, 2000]", self.nodes));

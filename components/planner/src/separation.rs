@@ -6,9 +6,10 @@
 //! reached the coordinated point).
 //!
 //! The grid has step h (`separation_step_s`). To keep the cost down, a pair found
-//! at distance d skips ahead by ⌊(d − E(1 + m)) / (v_a + v_b) / h⌋ samples
+//! at distance d skips ahead by ⌊(d − E(1 + m) − a) / (v_a + v_b) / h⌋ samples
 //! (conservative advancement: v the tracks' largest ground speeds, so no skipped
-//! sample can be within E(1 + m), the search's margin); positions are held at the
+//! sample can be within E(1 + m) + a, the search's margin and the problem's
+//! allowance a for the errors of flying the plan); positions are held at the
 //! ends of each motion for this, which move no faster. The report takes every
 //! sample.
 
@@ -87,6 +88,8 @@ fn distance(a: V3, b: V3) -> f64 {
 pub(crate) struct SeparationCheck {
     /// E, m.
     pub e: f64,
+    /// What the search keeps beyond E(1 + m), m (the problem's allowance).
+    pub allowance: f64,
     /// Grid step h, s.
     pub step: f64,
     /// Pairs both within this sphere (centre, radius) are exempt.
@@ -111,9 +114,10 @@ impl SeparationCheck {
     ) {
         let end = ta.end_s.min(tb.end_s);
         let last = (end / self.step).floor() as usize;
-        let guard = self.e * (1.0 + tally.margin());
+        let mut limit = tally.lower(self.e, self.e);
+        limit.lo_search += self.allowance;
+        let guard = limit.lo_search;
         let closing = ta.max_speed + tb.max_speed;
-        let limit = tally.lower(self.e, self.e);
         let near = |p: &V3| self.exempt.is_some_and(|(c, r)| distance(*p, c) <= r);
         let mut k = 0;
         while k <= last {

@@ -231,6 +231,29 @@ fn three_uav_formation() {
     }
 }
 
+/// The separation allowance is room the search keeps beyond E, for the errors of
+/// flying the plan; the plan is still judged against E. With E raised until it
+/// binds on the sample formation (140 m: the plan then passes 150 m apart), the
+/// allowance pushes the closest pair out beyond E(1 + m) + a.
+#[test]
+fn the_separation_allowance_keeps_pairs_farther_apart_than_e() {
+    let least = |e: f64, a: f64| {
+        let mut p = common::formation();
+        p.separation_m = e;
+        p.separation_allowance_m = a;
+        let plan = assert_holds(&p, &format!("E = {e} m, allowance {a} m"));
+        plan.least_separation
+            .expect("three UAVs have a least separation")
+            .distance_m
+    };
+    let (without, with) = (least(140.0, 0.0), least(140.0, 20.0));
+    assert!(without < 140.0 * 1.03 + 20.0, "{without}");
+    assert!(with >= 140.0 * 1.03 + 20.0 - 0.5, "{with} (without: {without})");
+    let mut p = common::formation();
+    p.separation_allowance_m = -1.0;
+    assert!(p.validate().unwrap_err().to_string().contains("separation_allowance_m"));
+}
+
 #[test]
 fn five_uav_formation() {
     let p = common::formation_5();
