@@ -603,7 +603,7 @@ impl KindFactory for FmuKind {
         let mut comp = FmuComponent {
             in_groups: groups(&inputs),
             out_groups: groups(&outputs),
-            cache: outputs.iter().map(|p| p.ty.zero()).collect(),
+            zeros: outputs.iter().map(|p| p.ty.zero()).collect(),
             inputs: inputs.into_iter().zip(in_ports).collect(),
             outputs: outputs.into_iter().zip(out_ports).collect(),
             h: b.rate().period_s(),
@@ -669,8 +669,8 @@ struct FmuComponent {
     outputs: Vec<(PortMap, OutputPort<AnyValue>)>,
     in_groups: Vec<Group>,
     out_groups: Vec<Group>,
-    /// The outputs of the last `doStep`.
-    cache: Vec<Value>,
+    /// Each output's zero value, the shape of its saved value.
+    zeros: Vec<Value>,
     h: f64,
     file: String,
 }
@@ -686,16 +686,61 @@ fn scalar_in(v: &Value, elem: usize) -> (f64, i64, bool) {
     }
 }
 
+/// Puts scalar `k` of `buf` into element `e` of `d` (a value of the scalar's port).
+#[inline]
+fn put_scalar(d: &mut Value, e: usize, buf: &Scalars, k: usize) {
+    match (d, buf) {
+        (Value::F64(x), Scalars::F64(b)) => *x = b[k],
+        (Value::Vec3(x), Scalars::F64(b)) => x[e] = b[k],
+        (Value::Array(x), Scalars::F64(b)) => {
+            if x.len() <= e {
+                x.resize(e + 1, 0.0);
+            }
+            x[e] = b[k];
+        }
+        (Value::I64(x), Scalars::I64(b)) => *x = b[k],
+        (Value::Bool(x), Scalars::Bool(b)) => *x = b[k],
+        _ => {}
+    }
+}
+
 impl FmuComponent {
+    /// Reads the outputs of the last `doStep` into the groups' buffers, where the
+    /// output pass takes them.
     fn read_outputs(&mut self) -> Result<(), StepError> {
         let inst = self.inst.get_mut();
         for g in &mut self.out_groups {
             inst.get(g.ty, &g.vrs, &mut g.buf)
                 .map_err(|m| StepError(format!("FMU {}: {m}", self.file)))?;
+        }
+        Ok(())
+    }
+
+    /// The outputs of the last `doStep` as the ports' values (for a saved state).
+    fn output_values(&self) -> Vec<Value> {
+        let mut v = self.zeros.clone();
+        for g in &self.out_groups {
+            for (k, &(p, e)) in g.slots.iter().enumerate() {
+                put_scalar(&mut v[p], e, &g.buf, k);
+            }
+        }
+        v
+    }
+
+    fn drain_log(&self, mut log: impl FnMut(shipland_framework::component::LogLevel, String)) {
+        for (level, m) in self.inst.borrow().take_log() {
+            log(level, m);
+        }
+    }
+}
+
+impl Component for FmuComponent {
+    fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
+        for g in &self.out_groups {
             // Numbers, the common case, by a loop of their own.
             if let Scalars::F64(b) = &g.buf {
                 for (&x, &(p, e)) in b.iter().zip(&g.slots) {
-                    match &mut self.cache[p] {
+                    match ctx.output_mut(self.outputs[p].1) {
                         Value::F64(d) => *d = x,
                         Value::Vec3(d) => d[e] = x,
                         Value::Array(d) => {
@@ -710,38 +755,7 @@ impl FmuComponent {
                 continue;
             }
             for (k, &(p, e)) in g.slots.iter().enumerate() {
-                match (&mut self.cache[p], &g.buf) {
-                    (Value::F64(x), Scalars::F64(b)) => *x = b[k],
-                    (Value::Vec3(x), Scalars::F64(b)) => x[e] = b[k],
-                    (Value::Array(x), Scalars::F64(b)) => {
-                        if x.len() <= e {
-                            x.resize(e + 1, 0.0);
-                        }
-                        x[e] = b[k];
-                    }
-                    (Value::I64(x), Scalars::I64(b)) => *x = b[k],
-                    (Value::Bool(x), Scalars::Bool(b)) => *x = b[k],
-                    _ => {}
-                }
-            }
-        }
-        Ok(())
-    }
-
-    fn drain_log(&self, mut log: impl FnMut(shipland_framework::component::LogLevel, String)) {
-        for (level, m) in self.inst.borrow().take_log() {
-            log(level, m);
-        }
-    }
-}
-
-impl Component for FmuComponent {
-    fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
-        for ((_, port), v) in self.outputs.iter().zip(&self.cache) {
-            match (ctx.output_mut(*port), v) {
-                (Value::F64(d), Value::F64(x)) => *d = *x,
-                (Value::Vec3(d), Value::Vec3(x)) => *d = *x,
-                (d, x) => d.clone_from(x),
+                put_scalar(ctx.output_mut(self.outputs[p].1), e, &g.buf, k);
             }
         }
         self.drain_log(|l, m| ctx.log(l, m));
@@ -792,19 +806,28 @@ impl Component for FmuComponent {
             .borrow_mut()
             .save_state()
             .map_err(|m| StateError(format!("FMU {}: {m}", self.file)))?;
-        shipland_framework::state::save(&(fmu, &self.cache), out)
+        shipland_framework::state::save(&(fmu, self.output_values()), out)
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
         let (fmu, cache): (Vec<u8>, Vec<Value>) = shipland_framework::state::load(bytes)?;
-        if cache.len() != self.cache.len() {
+        if cache.len() != self.zeros.len() {
             return Err(StateError("the saved state holds another number of outputs".into()));
         }
         self.inst
             .get_mut()
             .load_state(&fmu)
             .map_err(|m| StateError(format!("FMU {}: {m}", self.file)))?;
-        self.cache = cache;
+        for g in &mut self.out_groups {
+            for (k, &(p, e)) in g.slots.iter().enumerate() {
+                let (f, i, b) = scalar_in(&cache[p], e);
+                match &mut g.buf {
+                    Scalars::F64(v) => v[k] = f,
+                    Scalars::I64(v) => v[k] = i,
+                    Scalars::Bool(v) => v[k] = b,
+                }
+            }
+        }
         Ok(())
     }
 }
