@@ -93,6 +93,10 @@ fn a_plugins_kinds_run_like_built_in_ones() {
     let dir = scratch("plugin_kinds_run");
     let g = write(&dir, "kit.ron", KIT);
     let mut sim = sim_of(&g);
+    // An input's default that JSON cannot hold (+∞) crosses as it is.
+    let acc = sim.model().blocks.iter().find(|b| b.path == "acc").unwrap();
+    let x_max = &acc.decl.inputs[acc.decl.input_index("x_max").unwrap()];
+    assert_eq!(x_max.default, Some(Value::F64(f64::INFINITY)));
     let mut seen_echo = 0;
     for step in 0..100u64 {
         sim.step_once(&mut NoObserver).unwrap();
@@ -258,12 +262,12 @@ fn broken_or_missing_libraries_are_refused_before_any_parameter_is_read() {
         "future",
         "#include <stdint.h>\n\
          struct head { uint64_t magic; uint32_t abi_version, table_size, call_args_size, kind_count; };\n\
-         static const struct head t = { 0x31474c5050494853ULL, 2, sizeof(struct head), 0, 0 };\n\
+         static const struct head t = { 0x31474c5050494853ULL, 3, sizeof(struct head), 0, 0 };\n\
          const void *shipland_plugin_v1(void) { return &t; }\n",
     );
     assert_eq!(
         here(&check_error(&dir, "./libfuture.so", "")),
-        "error: g.ron:3:15: plugin libfuture.so: it is built for plugin ABI version 2, and this program speaks version 1; rebuild the plugin against this shipland\n"
+        "error: g.ron:3:15: plugin libfuture.so: it is built for plugin ABI version 3, and this program speaks version 2; rebuild the plugin against this shipland\n"
     );
     // Not a library at all.
     write(&dir, "libgarbage.so", "not an ELF file");

@@ -31,8 +31,11 @@ pub const ENTRY_SYMBOL: &[u8] = b"shipland_plugin_v1\0";
 /// The first field of the table: `SHIPPLG1`.
 pub const MAGIC: u64 = u64::from_le_bytes(*b"SHIPPLG1");
 
-/// The version of this ABI. A host refuses a library of another.
-pub const ABI_VERSION: u32 = 1;
+/// The version of this ABI (the table, and the messages of [`crate::wire`]). A
+/// host refuses a library of another. Version 2: `build` answers with the
+/// declaration in the framework's state encoding, not JSON (an input's default may
+/// be NaN or infinite).
+pub const ABI_VERSION: u32 = 2;
 
 pub const OK: i32 = 0;
 pub const OK_REPORTS: i32 = 1;

@@ -275,8 +275,10 @@ unsafe extern "C" fn build(k: u32, request: *const u8, len: usize, out: *mut RBu
                 };
                 let ft_inputs: Vec<usize> = (0..decl.inputs.len()).filter(|&i| decl.is_feedthrough(i)).collect();
                 let fast = Fast::of(&in_types, &ft_inputs, &out_types);
+                let mut declaration = Vec::new();
+                shipland_framework::state::save(&decl, &mut declaration).map_err(|e| e.0)?;
                 let reply = BuildReply::Built {
-                    declaration: decl.clone(),
+                    declaration,
                     problems,
                     files,
                 };

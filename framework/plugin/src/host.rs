@@ -11,7 +11,7 @@ use crate::abi::{self, CallArgs, Entry, PluginTable, RBuf};
 use crate::codec::{self, Buffers, Layout, Reader, Slot};
 use crate::wire::{BuildReply, BuildRequest, KindInfo, Said, WireKindError};
 use shipland_framework::component::{
-    AnyValue, Builder, Component, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx,
+    AnyValue, Builder, Component, Declaration, FinishCtx, InputPort, OutputCtx, OutputPort, StepError, UpdateCtx,
 };
 use shipland_framework::graph::build::ExternalFile;
 use shipland_framework::registry::{KindError, KindFactory, PluginLoader};
@@ -327,7 +327,15 @@ impl KindFactory for PluginKind {
                 declaration,
                 problems,
                 files,
-            } => (declaration, problems, files),
+            } => {
+                let decl: Declaration = shipland_framework::state::load(&declaration).map_err(|e| {
+                    KindError::Invalid(format!(
+                        "the plugin's declaration of its ports does not decode: {}",
+                        e.0
+                    ))
+                })?;
+                (decl, problems, files)
+            }
         };
         if comp.inst.is_null() {
             return Err(KindError::Invalid("the plugin built no instance".into()));

@@ -2,7 +2,6 @@
 //! and building an instance.
 
 use serde::{Deserialize, Serialize};
-use shipland_framework::component::Declaration;
 use shipland_framework::graph::build::ExternalFile;
 use shipland_framework::registry::ParamsError;
 use shipland_framework::schema::ParamSchema;
@@ -53,7 +52,10 @@ pub enum BuildReply {
     /// The instance is made: what it declared, the problems its builder recorded,
     /// and the files it read (for the model's fingerprint).
     Built {
-        declaration: Declaration,
+        /// The [`shipland_framework::component::Declaration`] in the framework's
+        /// state encoding (postcard): an
+        /// input's default may be any number, and JSON holds no NaN or infinity.
+        declaration: Vec<u8>,
         problems: Vec<String>,
         files: Vec<ExternalFile>,
     },

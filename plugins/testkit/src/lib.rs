@@ -102,6 +102,7 @@ impl Default for AccumulateParams {
 pub struct Accumulate {
     p: AccumulateParams,
     x: InputPort<f64>,
+    x_max: InputPort<f64>,
     v: InputPort<Vec3>,
     packet: InputPort<Bytes>,
     flag: InputPort<bool>,
@@ -165,6 +166,13 @@ impl Kind for Accumulate {
             ));
         }
         let x = b.input::<f64>("x", "m", "what is summed");
+        // A default that JSON cannot hold: the declaration must cross all the same.
+        let x_max = b.optional_input::<f64>(
+            "x_max",
+            "m",
+            "x is summed up to this (no bound when left unconnected)",
+            Value::F64(f64::INFINITY),
+        );
         let v = b.optional_input::<Vec3>("v", "m", "summed componentwise", Value::Vec3([0.0; 3]));
         let packet = b.optional_input_of::<Bytes>(
             "packet",
@@ -183,6 +191,7 @@ impl Kind for Accumulate {
         Ok(Box::new(Accumulate {
             p,
             x,
+            x_max,
             v,
             packet,
             flag,
@@ -227,7 +236,7 @@ impl Component for Accumulate {
             )));
         }
         let noise = self.rng.gaussian(0.0, self.p.noise_sigma_m);
-        self.state.sum += ctx.input(self.x) + noise;
+        self.state.sum += ctx.input(self.x).min(ctx.input(self.x_max)) + noise;
         let v = ctx.input(self.v);
         for (s, x) in self.state.v_sum.iter_mut().zip(v) {
             *s += x;
