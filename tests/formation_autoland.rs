@@ -125,6 +125,32 @@ fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
     assert!(least >= 50.0, "least separation {least} m ({})", r["sep"]["least_pair"]);
 }
 
+/// When the re-plan with the others is not feasible, the UAV that went around is
+/// planned alone (into a slot after the last one given), not left without a plan:
+/// its spent reference from before the go-around does not count as one. The run is
+/// run 57 of the sea-state-3 campaign with campaign seed 2 (its own seed below),
+/// where uav1 and uav2 both went around and the re-plan of the two failed on uav1's
+/// load factor.
+#[test]
+fn a_uav_that_went_around_is_planned_alone_when_the_re_plan_with_others_fails() {
+    let dir = common::scratch("formation_replan_alone");
+    let out = common::shipland(&[
+        "run",
+        "models/formation_3uav_sea_state_3.ron",
+        "--seed",
+        "9910642288129140180",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", common::text(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let p = &summary["results"]["planner"];
+    assert_eq!(p["replan2.feasible"], false, "{p}");
+    assert_eq!(p["replan2.uavs"], "uav1, uav2", "{p}");
+    assert_eq!(p["replan2.alone.uavs"], "uav1", "{p}");
+    assert_eq!(p["replan2.alone.feasible"], true, "{p}");
+}
+
 #[test]
 fn a_uav_heard_late_is_added_by_a_re_plan() {
     // The calm 3-UAV formation with uav3 out of radio range for the first 40 s: the

@@ -606,8 +606,11 @@ impl Component for FormationPlanner {
             let seg = ctx.input(self.segment[k]);
             let before = std::mem::replace(&mut self.state.segments[k], seg);
             if seg == 3 {
-                // Going around: it will arrive again.
+                // Going around: it will arrive again, and its reference is spent (so
+                // that a re-plan that is not feasible plans it alone, into a slot
+                // after the last one given, rather than leaving it unscheduled).
                 self.state.arrived[k] = None;
+                self.state.refs[k] = None;
             }
             if self.state.arrived[k].is_none() && seg == 2 {
                 self.state.arrived[k] = Some(t);
