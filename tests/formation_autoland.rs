@@ -133,18 +133,12 @@ fn a_uav_that_waves_off_is_re_planned_into_the_slot_after_the_last() {
 /// load factor.
 #[test]
 fn a_uav_that_went_around_is_planned_alone_when_the_re_plan_with_others_fails() {
-    let dir = common::scratch("formation_replan_alone");
-    let out = common::shipland(&[
-        "run",
+    let r = run_results_with(
         "models/formation_3uav_sea_state_3.ron",
-        "--seed",
-        "9910642288129140180",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", common::text(&out.stderr));
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
-    let p = &summary["results"]["planner"];
+        "formation_replan_alone",
+        &["--seed", "9910642288129140180"],
+    );
+    let p = &r["planner"];
     assert_eq!(p["replan2.feasible"], false, "{p}");
     assert_eq!(p["replan2.uavs"], "uav1, uav2", "{p}");
     assert_eq!(p["replan2.alone.uavs"], "uav1", "{p}");

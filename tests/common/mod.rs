@@ -174,11 +174,16 @@ pub fn test_fmus() -> Option<PathBuf> {
 /// folder `name` and gives its `summary.json` results.
 #[allow(dead_code)]
 pub fn run_results(graph: &str, name: &str, sets: &[&str]) -> serde_json::Value {
+    let args: Vec<&str> = sets.iter().flat_map(|s| ["--set", s]).collect();
+    run_results_with(graph, name, &args)
+}
+
+/// [`run_results`] with any further arguments of `shipland run` (`--seed S`, say).
+#[allow(dead_code)]
+pub fn run_results_with(graph: &str, name: &str, extra: &[&str]) -> serde_json::Value {
     let dir = scratch(name);
     let mut args = vec!["run", graph, "--out", dir.to_str().unwrap()];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
+    args.extend_from_slice(extra);
     let r = shipland(&args);
     assert!(r.status.success(), "{graph}: {}{}", text(&r.stdout), text(&r.stderr));
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();

@@ -686,18 +686,26 @@ fn scalar_in(v: &Value, elem: usize) -> (f64, i64, bool) {
     }
 }
 
-/// Puts scalar `k` of `buf` into element `e` of `d` (a value of the scalar's port).
+/// Puts number `x` into element `e` of `d` (a value of the number's port).
 #[inline]
+fn put_f64(d: &mut Value, e: usize, x: f64) {
+    match d {
+        Value::F64(d) => *d = x,
+        Value::Vec3(d) => d[e] = x,
+        Value::Array(d) => {
+            if d.len() <= e {
+                d.resize(e + 1, 0.0);
+            }
+            d[e] = x;
+        }
+        _ => {}
+    }
+}
+
+/// Puts scalar `k` of `buf` into element `e` of `d` (a value of the scalar's port).
 fn put_scalar(d: &mut Value, e: usize, buf: &Scalars, k: usize) {
     match (d, buf) {
-        (Value::F64(x), Scalars::F64(b)) => *x = b[k],
-        (Value::Vec3(x), Scalars::F64(b)) => x[e] = b[k],
-        (Value::Array(x), Scalars::F64(b)) => {
-            if x.len() <= e {
-                x.resize(e + 1, 0.0);
-            }
-            x[e] = b[k];
-        }
+        (d, Scalars::F64(b)) => put_f64(d, e, b[k]),
         (Value::I64(x), Scalars::I64(b)) => *x = b[k],
         (Value::Bool(x), Scalars::Bool(b)) => *x = b[k],
         _ => {}
@@ -737,20 +745,11 @@ impl FmuComponent {
 impl Component for FmuComponent {
     fn output(&mut self, ctx: &mut OutputCtx<'_>) -> Result<(), StepError> {
         for g in &self.out_groups {
-            // Numbers, the common case, by a loop of their own.
+            // Numbers, the common case, by a loop of their own (no match on the
+            // buffer's type per number).
             if let Scalars::F64(b) = &g.buf {
                 for (&x, &(p, e)) in b.iter().zip(&g.slots) {
-                    match ctx.output_mut(self.outputs[p].1) {
-                        Value::F64(d) => *d = x,
-                        Value::Vec3(d) => d[e] = x,
-                        Value::Array(d) => {
-                            if d.len() <= e {
-                                d.resize(e + 1, 0.0);
-                            }
-                            d[e] = x;
-                        }
-                        _ => {}
-                    }
+                    put_f64(ctx.output_mut(self.outputs[p].1), e, x);
                 }
                 continue;
             }
